@@ -1,0 +1,119 @@
+"""Benchmark the walking graph in lockstep: real-time factor, per-node tick times, MPC vs qpmpc.
+
+Runs a walking scenario (default `scenarios/walk_forward.yaml`: sim bridge + wbc + footstep_planner
++ mpc_planner + scenario + recorder, every node its own process over DDS), then prints the
+real-time factor (sim time / wall time of the simulated part; target >= 1.0), the nodes'
+`TICKSTATS node=.. median_us=.. p99_us=.. n=..` lines from DIR/logs/<node>.log and how old the
+reference the wbc used was: the planners are in the lockstep (the wbc's `reference_lockstep`), so
+it is one tick (the reference of the previous estimate) on every tick. Then, unless `--no-mpc`,
+the MPC solve times against the same LIPM problem in qpmpc (bench_mpc.py: a nominal walk and one
+with lateral pushes, `--mpc-repeat` replays). The machine's load average is printed first.
+Figures are printed, not asserted: they move a lot with machine load.
+"""
+
+from __future__ import annotations
+
+import argparse
+import io
+import json
+import os
+import pathlib
+import sys
+import tempfile
+
+import numpy as np
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from bench_stand import parse_logs  # noqa: E402
+
+from walkman_locomotion.orchestrator.progress import Console  # noqa: E402
+from walkman_locomotion.orchestrator.run import run_scenario  # noqa: E402
+from walkman_locomotion.scenario import load_scenario  # noqa: E402
+from walkman_locomotion.scenario.recording import RunRecording  # noqa: E402
+
+
+def reference_lag(path: pathlib.Path) -> tuple[float, float, float, float]:
+    """How old the reference the wbc used was: (median, p99, max [ms], share of ticks answered).
+
+    The wbc copies the reference CoM into /wbc/diagnostics `com_desired`; the reference with that
+    exact CoM names the estimate it answered, so tick stamp - reference stamp is its age.
+    """
+    run = RunRecording(path)
+    stamp = {(m.com_position.x, m.com_position.y, m.com_position.z): t
+             for t, m in run.messages("/wbc/reference")}
+    ages = [t - stamp[key] for t, m in run.messages("/wbc/diagnostics")
+            if (key := (m.com_desired.x, m.com_desired.y, m.com_desired.z)) in stamp]
+    if not ages:
+        return (float("nan"),) * 4  # type: ignore[return-value]
+    lag = np.array(ages) * 1e3
+    share = len(stamp) / max(run.times("/estimated_state").size, 1)
+    return float(np.median(lag)), float(np.percentile(lag, 99)), float(lag.max()), share
+
+
+def bench(scenario_path: pathlib.Path, out: pathlib.Path) -> None:
+    """One run; prints its figures."""
+    scenario = load_scenario(scenario_path)
+    summary = run_scenario(
+        scenario, out, mode="lockstep", timeout=3000.0, console=Console(stream=io.StringIO())
+    )
+    info = json.loads((out / "run_info.json").read_text())
+    wall = info.get("sim_wall_duration") or float("nan")
+    sim = summary.get("sim_duration", 0.0)
+    loop_sim, loop_wall = info.get("loop_sim_duration", 0.0), info.get("loop_wall_duration", 0.0)
+    print(
+        f"== {scenario.name}, lockstep: status {info['status']}, passed {summary['passed']}, "
+        f"real-time factor {summary.get('real_time_factor') or float('nan'):.3f} (loop: sim "
+        f"{loop_sim:.2f} s in {loop_wall:.2f} s wall; target >= 1.0); the bridge process "
+        f"{wall:.1f} s in all ({sim / wall:.3f}), run start-up {info['wall_duration'] - wall:.1f} s"
+    )
+    parsed = parse_logs(out / "logs")  # (ticks, recorder) or (ticks, cpu, recorder)
+    ticks, recorder = parsed[0], parsed[-1]
+    cpu = parsed[1] if len(parsed) == 3 else {}
+    for node, median, p99, n in ticks:
+        per_tick = cpu.get(f"{node}/tick")
+        extra = "" if per_tick is None else f"   CPU {per_tick:7.1f} us/tick"
+        print(f"   {node:<22} tick median {median:8.1f} us   p99 {p99:8.1f} us   n {n}{extra}")
+    if recorder:
+        print(f"   {'recorder':<22} {recorder[0]} messages, CPU {recorder[1]:.2f} s")
+    if (out / "run.mcap").is_file():
+        median, p99, worst, share = reference_lag(out / "run.mcap")
+        print(
+            f"   age of the reference the wbc used: median {median:.0f} ms, p99 {p99:.0f} ms, "
+            f"max {worst:.0f} ms (lockstep: 1 ms); {100 * share:.1f} % of the estimates answered"
+        )
+    for c in summary.get("criteria", []):
+        print(
+            f"   [{'ok' if c['passed'] else 'FAIL'}] {c['metric']} {c['args'] or ''} = {c['value']}"
+        )
+
+
+def main() -> int:
+    """Run the benchmark."""
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument(
+        "--scenario", type=pathlib.Path, default=ROOT / "scenarios" / "walk_forward.yaml"
+    )
+    parser.add_argument("--out", type=pathlib.Path, default=None, help="keep the run here")
+    parser.add_argument("--no-mpc", action="store_true", help="skip the MPC vs qpmpc replay")
+    parser.add_argument("--mpc-repeat", type=int, default=3, help="replays of each MPC walk")
+    args = parser.parse_args()
+    print(f"load average (1, 5, 15 min) {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    with tempfile.TemporaryDirectory(prefix="walkman-bench-walk-") as tmp:
+        try:
+            bench(args.scenario, (args.out or pathlib.Path(tmp)) / "walk")
+            if not args.no_mpc:
+                import bench_mpc
+
+                print(f"load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+                bench_mpc.main(["--repeat", str(args.mpc_repeat)])
+        except KeyboardInterrupt:
+            return 130
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,92 @@
+"""The raw CDR readers give exactly the records of their `conversions` twins."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from geometry_msgs.msg import WrenchStamped
+from rclpy.serialization import serialize_message
+from sensor_msgs.msg import Imu, JointState
+
+from walkman_msgs_py import cdr
+from walkman_msgs_py import conversions as cv
+from walkman_msgs_py.errors import ContractError
+
+
+def _same(a: object, b: object) -> None:
+    for name, x in vars(a).items():
+        y = getattr(b, name)
+        if isinstance(x, np.ndarray):
+            np.testing.assert_array_equal(x, y)
+            assert x.dtype == y.dtype and x.shape == y.shape, name
+        else:
+            assert x == y and type(x) is type(y), name
+
+
+@pytest.mark.parametrize("frame", ["", "a", "ab", "abc", "l_foot_ft", "imu_link_long_name"])
+def test_readers_match_the_conversions(frame: str) -> None:
+    rng = np.random.default_rng(len(frame))
+    read_joint_state = cdr.JointStateReader()
+    for n, sizes in ((12, (12, 12, 12)), (3, (3, 0, 0)), (1, (1, 1, 0)), (0, (0, 0, 0))):
+        m = JointState()
+        m.header.stamp.sec, m.header.stamp.nanosec = int(rng.integers(0, 10**6)), 999_999_999
+        m.header.frame_id = frame
+        m.name = [f"j{'x' * int(k)}{k}" for k in rng.integers(0, 7, n)]
+        m.position, m.velocity, m.effort = (rng.normal(size=s).tolist() for s in sizes)
+        for _ in range(2):  # the second read reuses the cached names
+            _same(read_joint_state(serialize_message(m)), cv.joint_state_from_ros(m))
+    imu = Imu()
+    imu.header.stamp.sec, imu.header.stamp.nanosec = 7, 1_000_000
+    imu.header.frame_id = frame
+    imu.orientation.x, imu.orientation.y, imu.orientation.z, imu.orientation.w = rng.normal(size=4)
+    imu.angular_velocity.x, imu.angular_velocity.y, imu.angular_velocity.z = rng.normal(size=3)
+    imu.linear_acceleration.x, imu.linear_acceleration.z = 0.25, 9.81
+    imu.orientation_covariance = rng.normal(size=9).tolist()
+    imu.angular_velocity_covariance = rng.normal(size=9).tolist()
+    _same(cdr.imu_from_cdr(serialize_message(imu)), cv.imu_from_ros(imu))
+    w = WrenchStamped()
+    w.header.stamp.sec, w.header.stamp.nanosec = 3, 5
+    w.header.frame_id = frame
+    w.wrench.force.x, w.wrench.force.y, w.wrench.force.z = rng.normal(size=3)
+    w.wrench.torque.x, w.wrench.torque.y, w.wrench.torque.z = rng.normal(size=3)
+    _same(cdr.wrench_from_cdr(serialize_message(w)), cv.wrench_from_ros(w))
+
+
+def test_a_big_endian_payload_is_refused() -> None:
+    data = bytearray(serialize_message(WrenchStamped()))
+    data[1] = 0x00  # CDR_BE
+    with pytest.raises(ContractError, match="little-endian"):
+        cdr.wrench_from_cdr(bytes(data))
+
+
+def test_joint_command_reader_and_stamp_helpers_match() -> None:
+    pytest.importorskip("walkman_msgs.msg")
+    from walkman_msgs.msg import JointCommand
+
+    rng = np.random.default_rng(3)
+    m = JointCommand()
+    m.header.stamp.sec, m.header.stamp.nanosec = 12, 345_000_000
+    m.name = ["LHipLat", "LHipYaw", "x"]
+    m.position, m.velocity, m.effort, m.kp, m.kd = (rng.normal(size=3).tolist() for _ in range(5))
+    data = serialize_message(m)
+    _same(cdr.JointCommandReader()(data), cv.joint_command_from_ros(m))
+    assert cdr.stamp_ns(data) == 12_345_000_000
+    buffer = bytearray(data)
+    cdr.set_stamp(buffer, 7_000_000_001)
+    assert cdr.stamp_ns(bytes(buffer)) == 7_000_000_001
+    offsets = cdr.JointCommandReader().offsets(data)
+    assert [n for _, n in offsets] == [3] * 5
+    np.testing.assert_array_equal(np.frombuffer(data, "<f8", 3, offsets[3][0]), m.kp)
+
+
+def test_the_command_writer_serializes_as_rclpy_does() -> None:
+    pytest.importorskip("walkman_msgs.msg")
+    from walkman_locomotion.nodes.common import CommandWriter
+    from walkman_msgs_py.records import JointCommandRecord
+
+    rng = np.random.default_rng(4)
+    write = CommandWriter()
+    for t, names in ((0.0, ("a", "bb")), (0.001, ("a", "bb")), (1.5, ("a", "bb", "ccc"))):
+        n = len(names)
+        r = JointCommandRecord(t, names, *(rng.normal(size=n) for _ in range(5)))
+        assert write(r) == serialize_message(cv.joint_command_to_ros(r))

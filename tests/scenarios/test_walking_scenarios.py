@@ -1,0 +1,180 @@
+"""Issue 4 end to end: WALK-MAN walks on /cmd_vel and footstep plans (thesis §3.2) in MuJoCo.
+
+Every walking scenario runs through `walkman run` (each node its own process over DDS: sim bridge,
+wbc, footstep_planner, mpc_planner, scenario, recorder) and its criteria are measured on run.mcap:
+ground-truth travel and heading, touch-downs against their commands, the measured ZMP in the support
+polygon, no foot slip or spin, rejected / clamped input in the planner's log. bad_commands also runs
+with NaN and infinite /cmd_vel values injected (a scenario file cannot hold them). The planners
+are in the lockstep, so a run is the same on any machine, loaded or not (checked by two short
+walks). Wall time on the 2-core development machine, loaded: ~1 min per scenario (RTF 0.15-0.25);
+11 min for this file.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import pathlib
+import subprocess
+import sys
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from rosbags.highlevel import AnyReader
+
+from walkman_locomotion.orchestrator.progress import Console
+from walkman_locomotion.orchestrator.registry import NODE_MODULES, NodeEntry
+from walkman_locomotion.orchestrator.run import run_scenario
+from walkman_locomotion.scenario import load_scenario
+from walkman_locomotion.scenario.schema import Criterion
+
+pytestmark = [pytest.mark.integration, pytest.mark.slow]
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+NODES_DIR = pathlib.Path(__file__).parent / "nodes"
+WALL_LIMIT = 3000.0  # [s] per scenario: CI machines ran the walking graph at RTF 0.01-0.03
+SCENARIOS = [
+    "walk_forward",
+    "turn_in_place",
+    "walk_sideways",
+    "walk_arc",
+    "footstep_plan",
+    "bad_commands",
+]
+
+
+@pytest.fixture(scope="session")
+def walking_runs(tmp_path_factory: pytest.TempPathFactory):
+    """Each walking scenario once per session, through the CLI, with a wall limit for slow CI."""
+    cache: dict[str, tuple[int, dict, str]] = {}
+
+    def get(name: str) -> tuple[int, dict, str]:
+        if name not in cache:
+            out = tmp_path_factory.mktemp(name)
+            cmd = [sys.executable, "-m", "walkman_locomotion.orchestrator.cli", "run",
+                   str(ROOT / "scenarios" / f"{name}.yaml"), "--out", str(out), "--quiet",
+                   "--no-report", "--timeout", str(WALL_LIMIT)]
+            result = subprocess.run(
+                cmd, capture_output=True, text=True, timeout=WALL_LIMIT + 120.0, cwd=ROOT
+            )
+            path = out / "summary.json"
+            summary = json.loads(path.read_text()) if path.exists() else {}
+            cache[name] = (result.returncode, summary, (result.stdout + result.stderr)[-4000:])
+        return cache[name]
+
+    return get
+
+
+def _criterion(summary: dict, metric: str, **args: object) -> dict:
+    return next(
+        c
+        for c in summary["criteria"]
+        if c["metric"] == metric and args.items() <= c["args"].items()
+    )
+
+
+
+
+def _joint_positions(path: pathlib.Path) -> tuple[np.ndarray, np.ndarray]:
+    with AnyReader([path]) as reader:
+        conns = [c for c in reader.connections if c.topic == "/joint_states"]
+        rows = [
+            (t, np.array(reader.deserialize(raw, c.msgtype).position))
+            for c, t, raw in reader.messages(conns)
+        ]
+    return np.array([r[0] for r in rows]), np.array([r[1] for r in rows])
+
+
+def test_two_lockstep_walks_give_the_same_joint_states(tmp_path: pathlib.Path) -> None:
+    """The planners are in the lockstep: a short walk is the same, tick for tick, in two runs.
+
+    walk_forward cut to 4 s (the command at 2 s, the first touch-down at 3.15 s): the wbc waits
+    for the reference of its previous estimate, the footstep planner takes inputs at fixed
+    instants and the MPC planner takes a re-made plan a fixed delay after its start, so neither the
+    machine's load nor the processes' timing changes what is simulated.
+    """
+    base = load_scenario(ROOT / "scenarios" / "walk_forward.yaml")
+    short = replace(base, duration=4.0, criteria=(Criterion("duration_reached", {}, min=1.0),))
+    runs = []
+    for i in range(2):
+        summary = run_scenario(
+            short, tmp_path / f"run{i}", timeout=WALL_LIMIT, console=Console(stream=io.StringIO())
+        )
+        assert summary["status"] == "ok", summary.get("error")
+        runs.append(_joint_positions(tmp_path / f"run{i}" / "run.mcap"))
+        log = (tmp_path / f"run{i}" / "logs" / "wbc.log").read_text()
+        assert "no reference for the estimate" not in log  # no wall-clock fallback was taken
+    (ta, qa), (tb, qb) = runs
+    common = np.intersect1d(ta, tb)  # tick 0 can be missed by a late-matching recorder
+    assert common.size >= 3990
+    ia, ib = np.searchsorted(ta, common), np.searchsorted(tb, common)
+    # Not bit-equal: proxsuite 0.8.0 (wbc and MPC QPs) returns results differing in the last bit
+    # between solver objects given identical data (measured 2e-16 after 4 s here); a tick of
+    # reference lag, as without the lockstep, changes the joints by ~1e-4 rad.
+    np.testing.assert_allclose(qa[ia], qb[ib], rtol=0.0, atol=1e-9)
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_walking_scenario_passes(name: str, walking_runs, failing) -> None:
+    code, summary, tail = walking_runs(name)
+    assert summary, f"{name}: no summary.json\n{tail}"
+    assert summary["status"] == "ok", f"{name}: {summary.get('error')}\n{tail}"
+    assert summary["fell"]["value"] is False, f"{name}: fell ({summary['fell']})"
+    assert summary["passed"], f"{name}: failing criteria: {failing(summary)}"
+    assert code == 0
+
+
+def test_walk_forward_travels_and_stops(walking_runs) -> None:
+    """The headline numbers, reported whatever the other criteria say."""
+    _, summary, tail = walking_runs("walk_forward")
+    assert summary and summary["status"] == "ok", tail
+    travel = _criterion(summary, "pelvis_displacement", axis="x")
+    steps = _criterion(summary, "footstep_count", status="completed")
+    print(f"walk_forward: travel {travel['value']} m (2.4 commanded), {steps['value']} touch-downs")
+    assert summary["fell"]["value"] is False
+    assert travel["passed"] and steps["passed"]
+
+
+def test_bad_commands_rejects_nan_and_infinite_velocities(
+    tmp_path: pathlib.Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """bad_commands with NaN / inf /cmd_vel values injected mid-walk: each rejected with a log."""
+    path = os.pathsep.join(filter(None, [str(NODES_DIR), os.environ.get("PYTHONPATH")]))
+    monkeypatch.setenv("PYTHONPATH", path)
+    scenario = load_scenario(ROOT / "scenarios" / "bad_commands.yaml")
+    injected = {
+        "times": [3.5, 3.6, 3.7],
+        "values": json.dumps([[float("nan"), 0, 0], [0, float("inf"), 0], [0, 0, float("-inf")]]),
+    }
+    scenario = replace(
+        scenario,
+        nodes={**scenario.nodes, "cmd_vel_injector": injected},
+        criteria=(
+            *scenario.criteria,
+            Criterion(
+                "log_count",
+                {
+                    "node": "footstep_planner",
+                    "pattern": r"cmd_vel rejected: cmd_vel\.(vx|vy|wz) = "
+                    r"-?(nan|inf)",
+                },
+                min=3.0,
+            ),
+        ),
+    )
+    registry = {**NODE_MODULES, "cmd_vel_injector": NodeEntry("walkman_test_cmd_vel_injector")}
+    summary = run_scenario(
+        scenario,
+        tmp_path / "run",
+        timeout=WALL_LIMIT,
+        registry=registry,
+        console=Console(stream=io.StringIO()),
+    )
+    assert summary["status"] == "ok", summary.get("error")
+    rejected = summary["criteria"][-1]
+    assert rejected["passed"], rejected
+    assert summary["fell"]["value"] is False
+    failed = [c for c in summary["criteria"] if not c["passed"]]
+    assert not failed, failed

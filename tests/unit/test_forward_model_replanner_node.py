@@ -1,0 +1,92 @@
+"""The forward-model replanner node over DDS, in-process: estimate + plan in, moved plan out."""
+
+from __future__ import annotations
+
+import os
+import time
+
+import numpy as np
+import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+from walkman_locomotion.nodes.forward_model_replanner_node import ForwardModelReplannerNode
+from walkman_locomotion.orchestrator.processes import allocate_domain_id
+from walkman_msgs_py import conversions as cv
+from walkman_msgs_py import topics
+from walkman_msgs_py.qos import make_publisher, make_subscription
+from walkman_msgs_py.records import (
+    LEFT,
+    RIGHT,
+    EstimatedStateRecord,
+    FootstepPlanRecord,
+    FootstepRecord,
+    Pose,
+)
+
+pytestmark = pytest.mark.integration
+
+HALF, HIP_Z = 0.181, 0.2179 + 0.866
+
+
+@pytest.fixture()
+def context(monkeypatch: pytest.MonkeyPatch):
+    domain_id, fd = allocate_domain_id()
+    monkeypatch.setenv("ROS_DOMAIN_ID", str(domain_id))
+    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=domain_id)
+    yield ctx
+    ctx.try_shutdown()
+    os.close(fd)
+
+
+def _plan(t0: float) -> FootstepPlanRecord:
+    steps = tuple(FootstepRecord(side, Pose(np.array([x, HALF if side == LEFT else -HALF, 0.0])),
+                                 0.05, 0.6, 0.2)
+                  for side, x in [(RIGHT, 0.3), (LEFT, 0.6), (RIGHT, 0.9)])
+    return FootstepPlanRecord(t0, "odom", steps)
+
+
+def _estimate(t: float, vx: float) -> EstimatedStateRecord:
+    base = np.array([0.02, 0.05, HIP_Z])
+    v = np.array([vx, 0.0, 0.0])
+    soles = (Pose(np.array([0.0, HALF, 0.0])), Pose(np.array([-0.1, -HALF, 0.04])))
+    return EstimatedStateRecord(t, Pose(base), v, np.zeros(3), base, v, soles, (True, False))
+
+
+def test_node_publishes_the_moved_touchdown(context: rclpy.Context) -> None:
+    driver = Node("driver", context=context)
+    estimate_pub = make_publisher(driver, topics.ESTIMATED_STATE)
+    plan_pub = make_publisher(driver, topics.ACTIVE_PLAN)
+    inbox: list[FootstepPlanRecord] = []
+    make_subscription(driver, topics.FOOTSTEPS,
+                      lambda m: inbox.append(cv.footstep_plan_from_ros(m)))
+    node = ForwardModelReplannerNode(context=context, parameter_overrides=[
+        Parameter("rate", value=200.0), Parameter("model.lateral_search.max_iterations", value=4)])
+    assert node.replanner.lateral.config.max_iterations == 4  # nested parameters reach the config
+    assert node.replanner.lateral.config.tolerance == 0.02  # nested defaults: the lateral ones
+    assert node.replanner.sagittal.config.max_iterations == 10
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(driver)
+    executor.add_node(node)
+    plan_pub.publish(cv.footstep_plan_to_ros(_plan(1.0)))  # latched
+    deadline = time.monotonic() + 30
+    t = 1.5
+    while not inbox:
+        assert time.monotonic() < deadline, "no adjusted plan on /footsteps"
+        estimate_pub.publish(cv.estimated_state_to_ros(_estimate(t, 0.9)))  # fast: a longer step
+        t = min(t + 0.005, 1.9)
+        executor.spin_once(timeout_sec=0.02)
+    moved = inbox[0]
+    assert moved.frame_id == "odom" and moved.t == pytest.approx(1.0)
+    assert moved.steps[0].side == RIGHT and len(moved.steps) == 3
+    assert moved.steps[0].pose.position[0] > 0.3 + 0.03
+    np.testing.assert_allclose(moved.steps[1].pose.position, [0.6, HALF, 0.0])
+    assert node.published >= 1
+    assert "TICKSTATS node=forward_model_replanner" in node.tick_stats.line()
+    executor.shutdown()
+    node.destroy_node()
+    driver.destroy_node()

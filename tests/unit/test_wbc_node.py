@@ -1,0 +1,162 @@
+"""The wbc node over real DDS, in-process: a lockstep loop with MujocoSimulator as the driver."""
+
+from __future__ import annotations
+
+import os
+import time
+
+import numpy as np
+import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+from walkman_locomotion.nodes.wbc_node import WbcNode
+from walkman_locomotion.orchestrator.processes import allocate_domain_id
+from walkman_msgs_py import conversions as cv
+from walkman_msgs_py import topics
+from walkman_msgs_py.qos import make_publisher, make_subscription
+from walkman_msgs_py.records import NO_REFERENCE
+from walkman_sim_bridge.config import SimConfig
+from walkman_sim_bridge.simulator import MujocoSimulator
+
+pytestmark = pytest.mark.integration
+
+
+@pytest.fixture()
+def context(monkeypatch: pytest.MonkeyPatch):
+    domain_id, fd = allocate_domain_id()
+    monkeypatch.setenv("ROS_DOMAIN_ID", str(domain_id))
+    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=domain_id)
+    yield ctx
+    ctx.try_shutdown()
+    os.close(fd)
+
+
+def test_wbc_node_answers_every_state_with_its_stamp(context: rclpy.Context) -> None:
+    sim = MujocoSimulator(SimConfig(variant="lower_body"))
+    driver = Node("driver", context=context)
+    pubs = {
+        t.name: make_publisher(driver, t)
+        for t in (topics.JOINT_STATES, topics.IMU, topics.LEFT_FT, topics.RIGHT_FT)
+    }
+    inbox: dict[str, list] = {"cmd": [], "diag": [], "est": []}
+    make_subscription(
+        driver, topics.JOINT_COMMAND, lambda m: inbox["cmd"].append(cv.joint_command_from_ros(m))
+    )
+    make_subscription(
+        driver, topics.DIAGNOSTICS, lambda m: inbox["diag"].append(cv.diagnostics_from_ros(m))
+    )
+    make_subscription(
+        driver,
+        topics.ESTIMATED_STATE,
+        lambda m: inbox["est"].append(cv.estimated_state_from_ros(m)),
+    )
+    node = WbcNode(context=context, parameter_overrides=[Parameter("joint.kp", value=25.0)])
+    assert node.controller.config.joint.kp == 25.0  # nested parameters reach the config
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(driver)
+    executor.add_node(node)
+    deadline = time.monotonic() + 30
+    while pubs[topics.JOINT_STATES.name].get_subscription_count() < 1 or not inbox["cmd"]:
+        assert time.monotonic() < deadline, "wbc did not start answering"
+        readings = sim.reset()
+        _publish(pubs, readings)  # (re)publish the initial state until it answers (volatile QoS)
+        executor.spin_once(timeout_sec=0.05)
+    readings = sim.step(inbox["cmd"][-1])
+    for _ in range(300):
+        _publish(pubs, readings)
+        deadline = time.monotonic() + 10
+        while not inbox["cmd"] or abs(inbox["cmd"][-1].t - readings.t) > 1e-9:
+            assert time.monotonic() < deadline, f"no answer to the state of t={readings.t}"
+            executor.spin_once(timeout_sec=0.01)
+        readings = sim.step(inbox["cmd"][-1])
+    for _ in range(20):
+        executor.spin_once(timeout_sec=0.01)
+    assert inbox["diag"] and inbox["est"]
+    assert inbox["diag"][-1].status == NO_REFERENCE
+    assert abs(inbox["est"][-1].p_com[2] - inbox["est"][0].p_com[2]) < 0.01
+    assert np.all(np.isfinite(inbox["cmd"][-1].tau_ref))
+    assert "TICKSTATS node=wbc" in node.tick_stats.line()
+    executor.shutdown()
+    node.destroy_node()
+    driver.destroy_node()
+
+
+def _publish(pubs: dict, readings) -> None:  # noqa: ANN001
+    pubs[topics.IMU.name].publish(cv.imu_to_ros(readings.imu))
+    pubs[topics.LEFT_FT.name].publish(cv.wrench_to_ros(readings.ft_left))
+    pubs[topics.RIGHT_FT.name].publish(cv.wrench_to_ros(readings.ft_right))
+    pubs[topics.JOINT_STATES.name].publish(
+        cv.joint_state_to_ros(readings.joints)
+    )  # last, as the bridge
+
+
+def test_wbc_node_in_reference_lockstep_waits_for_the_reference_of_its_last_estimate(
+    context: rclpy.Context,
+) -> None:
+    """reference_lockstep: the state of tick k is answered once the reference stamped with the
+    estimate of tick k-1 has arrived, not before; without it, after reference_timeout (wall)."""
+    from walkman_msgs_py.records import FootTarget, LocomotionReferenceRecord
+
+    sim = MujocoSimulator(SimConfig(variant="lower_body"))
+    driver = Node("driver", context=context)
+    pubs = {
+        t.name: make_publisher(driver, t)
+        for t in (
+            topics.JOINT_STATES, topics.IMU, topics.LEFT_FT, topics.RIGHT_FT, topics.REFERENCE
+        )
+    }
+    inbox: dict[str, list] = {"cmd": [], "est": []}
+    make_subscription(
+        driver, topics.JOINT_COMMAND, lambda m: inbox["cmd"].append(cv.joint_command_from_ros(m))
+    )
+    make_subscription(
+        driver,
+        topics.ESTIMATED_STATE,
+        lambda m: inbox["est"].append(cv.estimated_state_from_ros(m)),
+    )
+    overrides = [Parameter("reference_lockstep", value=True),
+                 Parameter("reference_timeout", value=0.5)]
+    node = WbcNode(context=context, parameter_overrides=overrides)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(driver)
+    executor.add_node(node)
+
+    def spin(seconds: float, until=lambda: False) -> float:  # noqa: ANN001
+        start = time.monotonic()
+        while time.monotonic() - start < seconds and not until():
+            executor.spin_once(timeout_sec=0.01)
+        return time.monotonic() - start
+
+    def reference(t: float) -> LocomotionReferenceRecord:
+        est = inbox["est"][-1]
+        feet = (FootTarget(est.soles[0]), FootTarget(est.soles[1]))
+        return LocomotionReferenceRecord(t, est.p_com, np.zeros(3), np.zeros(3), est.p_com,
+                                         est.base.quat, feet, (True, True))
+
+    readings = sim.reset()
+    deadline = time.monotonic() + 30
+    while not inbox["cmd"]:  # tick 0: answered once the planner side (driver) is matched
+        assert time.monotonic() < deadline, "wbc did not start answering"
+        _publish(pubs, readings)
+        spin(0.05, lambda: bool(inbox["cmd"]))
+    spin(0.5, lambda: bool(inbox["est"]))
+    readings = sim.step(inbox["cmd"][-1])
+    _publish(pubs, readings)
+    assert spin(0.3) >= 0.3 and len(inbox["cmd"]) == 1  # tick 1 waits for its reference
+    pubs[topics.REFERENCE.name].publish(cv.reference_to_ros(reference(inbox["est"][-1].t)))
+    spin(5.0, lambda: len(inbox["cmd"]) == 2)
+    assert inbox["cmd"][-1].t == pytest.approx(readings.t)  # answered with the reference of t0
+    spin(0.5, lambda: len(inbox["est"]) == 2)
+    readings = sim.step(inbox["cmd"][-1])
+    _publish(pubs, readings)  # no reference this time: the wall-clock fallback answers
+    waited = spin(5.0, lambda: len(inbox["cmd"]) == 3)
+    assert len(inbox["cmd"]) == 3 and waited >= 0.45
+    assert node._timeouts == 1
+    executor.shutdown()
+    node.destroy_node()
+    driver.destroy_node()

@@ -1,0 +1,31 @@
+"""Joint torque task (thesis Eq. 5.19), rows divided by the torque limits.
+
+    A_tau = S [M, -J_c^T] / tau_max,   b_tau = (tau_des - S h) / tau_max
+
+(the thesis prints +J_c^T; with the EoM (5.5) tau = S (M q_ddot + h - J_c^T lambda), hence the
+minus sign). With tau_des = 0 it minimises the joint torques, a regularisation of the solution.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from walkman_locomotion.control.tasks.task import Task, TaskContext, WbcTargets
+
+
+class JointTorqueTask(Task):
+    """One row per actuated joint; the affine torque map comes from the QP (TaskContext)."""
+
+    def __init__(self, tau_max: np.ndarray, weight: float) -> None:
+        """tau_max: (nj,) [N m]; weight [-]."""
+        self.name, self.dim, self.error = "torque", len(tau_max), 0.0
+        self._scale = np.sqrt(weight) / np.maximum(np.asarray(tau_max, dtype=float), 1e-6)
+        self._col = self._scale[:, None]
+        self.tau_des = np.zeros(len(tau_max))
+
+    def fill(self, ctx: TaskContext, targets: WbcTargets, A: np.ndarray, b: np.ndarray) -> None:  # noqa: N803
+        """Rows scale (tau_map X) = scale (tau_des - tau_bias)."""
+        s = self._scale
+        np.multiply(ctx.tau_map, self._col, out=A)
+        np.subtract(self.tau_des, ctx.tau_bias, out=b)
+        b *= s

@@ -1,0 +1,275 @@
+"""The whole-body torque controller of the thesis (§5.3 + App. A): estimator -> QP -> joint command.
+
+One tick, `WholeBodyController.step(readings, reference)`:
+
+1. `BaseStateEstimator`: floating base from IMU + leg odometry, contacts from F/T (odom).
+2. `RobotModel.update` at the estimate, then `WbcQP.solve` for [q_ddot, lambda] and tau (5.5-5.19).
+3. `JointCommandIntegrator`: tau_ref = tau, q_ref / v_ref integrated from q_ddot (App. A).
+
+Without a reference it holds the initial stance: the CoM over the centre of the two soles at its
+initial height, the feet where they stood, the pelvis upright with the feet's mean yaw.
+Failures never reach the robot as NaN: an `InfeasibleQP` holds the last feed-forward torque around
+the measured posture (then damps after `fallback_ticks`), bad input does the same, and both are
+reported in the diagnostics.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+
+import numpy as np
+import pinocchio as pin
+
+import walkman_description as wd
+from walkman_locomotion.control.contact_geometry import cop_world, zmp_of_world_wrenches
+from walkman_locomotion.control.joint_command import JointCommandIntegrator
+from walkman_locomotion.control.stance import StanceHold
+from walkman_locomotion.control.tasks import WbcTargets
+from walkman_locomotion.control.wbc_config import WbcConfig
+from walkman_locomotion.control.wbc_qp import WbcQP, WbcSolution
+from walkman_locomotion.estimation.base_state import (
+    BaseState,
+    BaseStateEstimator,
+    quat_xyzw_to_matrix,
+)
+from walkman_locomotion.exceptions import InfeasibleQP, WalkmanError
+from walkman_locomotion.model.robot_model import RobotModel
+from walkman_msgs_py.records import (
+    INPUT_REJECTED,
+    NO_REFERENCE,
+    OK,
+    QP_FAILED,
+    EstimatedStateRecord,
+    JointCommandRecord,
+    LocomotionReferenceRecord,
+    Pose,
+    SensorReadings,
+    WbcDiagnosticsRecord,
+)
+
+_log = logging.getLogger(__name__)
+
+
+def reference_is_finite(reference: LocomotionReferenceRecord) -> bool:
+    """True if every number of the reference is finite (one reduction over all of them)."""
+    parts = [reference.p_com, reference.v_com, reference.a_com, reference.quat_base]
+    for foot in reference.feet:
+        parts += [foot.pose.position, foot.pose.quat, foot.velocity, foot.acceleration]
+    total = float(np.concatenate(parts).sum())
+    return math.isfinite(total) and float(np.dot(reference.quat_base, reference.quat_base)) > 1e-6
+
+
+class WholeBodyController:
+    """Estimator + whole-body QP + App. A joint command, one `step` per control tick.
+
+    Attributes:
+        config: the configuration.
+        robot: the QP's model (state of the last tick).
+        estimator: the base-state estimator.
+        qp: the whole-body QP.
+        joint: the App. A command integrator.
+        stance: what is held without a reference (set at the first tick).
+        last_solution: the last successful QP solution (None before).
+        last_error: the last error caught (InfeasibleQP carries its problem), None before.
+    """
+
+    config: WbcConfig
+    robot: RobotModel
+    estimator: BaseStateEstimator
+    qp: WbcQP
+    joint: JointCommandIntegrator
+    stance: StanceHold | None
+    last_solution: WbcSolution | None
+    last_error: WalkmanError | None
+
+    def __init__(self, config: WbcConfig, model: pin.Model | None = None) -> None:
+        """Build for `config.variant` (model loaded from walkman_description if not given)."""
+        foot = (float(config.foot_size[0]), float(config.foot_size[1]))
+        model = wd.load_pinocchio(config.variant, foot) if model is None else model
+        robot = RobotModel(model)
+        rects = (wd.sole_rectangle("left", foot), wd.sole_rectangle("right", foot))
+        posture = wd.standing_posture(config.variant)
+        self.config, self.robot = config, robot
+        self.estimator = BaseStateEstimator(config.estimator, RobotModel(model), config.joint.dt)
+        self.qp = WbcQP(config.qp, robot, rects)
+        self.joint = JointCommandIntegrator(
+            config.joint, robot.joint_names, np.array(model.damping[6:])
+        )
+        self.stance = None
+        self.last_solution = None
+        self.last_error = None
+        left, right = (np.array([(r[0] + r[1]) / 2, (r[2] + r[3]) / 2, 0.0]) for r in rects)
+        self._centers_local = (left, right)
+        self._q_posture = np.array([posture.get(n, 0.0) for n in robot.joint_names])
+        self._failures = 0
+        self._last_estimate: EstimatedStateRecord | None = None
+        self._last_reference: LocomotionReferenceRecord | None = None
+        self._last_targets: WbcTargets | None = None  # of _last_reference
+        self._last_log = -math.inf  # [s] rate limit of the failure log
+        self._suppressed = 0
+
+    # -- targets ----------------------------------------------------------------------------------
+
+    def _targets(self, reference: LocomotionReferenceRecord) -> WbcTargets:
+        return WbcTargets(
+            reference.p_com,
+            reference.v_com,
+            reference.a_com,
+            quat_xyzw_to_matrix(reference.quat_base),
+            reference.feet,
+            reference.contact,
+            self._q_posture,
+            reference.p_zmp,
+        )
+
+    # -- the tick ---------------------------------------------------------------------------------
+
+    def step(
+        self, readings: SensorReadings, reference: LocomotionReferenceRecord | None = None
+    ) -> tuple[JointCommandRecord, WbcDiagnosticsRecord, EstimatedStateRecord]:
+        """One control tick.
+
+        Args:
+            readings: the robot's sensors at stamp t.
+            reference: the planners' latest reference (odom), or None to hold the initial stance.
+
+        Returns:
+            (joint command stamped t, diagnostics, estimated state). Never raises a WalkmanError:
+            failures give a safe command and a diagnostics status.
+        """
+        t0 = time.perf_counter()
+        try:
+            state = self.estimator.step(readings)
+        except WalkmanError as exc:
+            self.last_error = exc
+            return self._fallback(readings, INPUT_REJECTED, f"input rejected: {exc}")
+        if self.stance is None:
+            c = self.config
+            self.stance = StanceHold(
+                state.record,
+                self._centers_local,
+                self._q_posture,
+                c.stance_transition,
+                c.sway_amplitude,
+                c.sway_frequency,
+                c.sway_ramp,
+            )
+        if reference is not None and reference is self._last_reference:
+            rejected = False  # the same record as the last tick (planners publish slower): checked
+            targets = self._last_targets
+        else:
+            rejected = reference is not None and not reference_is_finite(reference)
+            if rejected:  # a malformed reference is dropped: keep the last good one (or the stance)
+                reference = self._last_reference
+            else:
+                self._last_reference = reference
+            targets = None if reference is None else self._targets(reference)
+            self._last_targets = targets
+        if targets is None:
+            targets = self.stance.at(readings.t)
+        robot = self.robot
+        robot.update(state.q, state.v)
+        t1 = time.perf_counter()
+        try:
+            sol = self.qp.solve(state.q, state.v, targets)
+        except InfeasibleQP as exc:
+            self.last_error = exc
+            self._failures += 1
+            return self._fallback(readings, QP_FAILED, str(exc), state)
+        self._failures = 0
+        self.last_solution = sol
+        cmd = self.joint.command(readings.t, state.q[7:], state.v[6:], sol.a[6:], sol.tau)
+        oMf = robot.data.oMf  # noqa: N806
+        T_l, T_r = oMf[self.qp.sole_ids[0]], oMf[self.qp.sole_ids[1]]  # noqa: N806
+        origins = (T_l.translation, T_r.translation)
+        w_meas, w_qp = state.wrenches, sol.wrenches
+        # world axes, at the sole origins: rows f_meas, m_meas, f_qp, m_qp per foot
+        world = (
+            np.concatenate((w_meas[0], w_qp[0])).reshape(4, 3).dot(T_l.rotation.T),
+            np.concatenate((w_meas[1], w_qp[1])).reshape(4, 3).dot(T_r.rotation.T),
+        )
+        status, message = (
+            (OK, "") if reference is not None else (NO_REFERENCE, "holding the initial stance")
+        )
+        if rejected:
+            status, message = INPUT_REJECTED, "non-finite reference dropped"
+        diag = WbcDiagnosticsRecord(
+            t=readings.t,
+            status=status,
+            message=message,
+            dynamics_time=t1 - t0,
+            assembly_time=sol.assembly_time,
+            solve_time=sol.solve_time,
+            qp_iterations=sol.iterations,
+            task_names=sol.task_names,
+            task_errors=sol.task_errors,
+            com_position=state.record.p_com,
+            com_desired=targets.p_com,
+            cop_left=cop_world(T_l, w_meas[0]),
+            cop_right=cop_world(T_r, w_meas[1]),
+            cop_left_desired=cop_world(T_l, w_qp[0]),
+            cop_right_desired=cop_world(T_r, w_qp[1]),
+            zmp_measured=zmp_of_world_wrenches((world[0][:2], world[1][:2]), origins),
+            zmp_desired=zmp_of_world_wrenches((world[0][2:], world[1][2:]), origins),
+            wrench_left=world[0][2:].ravel(),
+            wrench_right=world[1][2:].ravel(),
+            contact=state.contact,
+        )
+        self._last_estimate = state.record
+        return cmd, diag, state.record
+
+    def _fallback(
+        self, readings: SensorReadings, status: int, message: str, state: BaseState | None = None
+    ) -> tuple[JointCommandRecord, WbcDiagnosticsRecord, EstimatedStateRecord]:
+        """A safe command (never NaN) and diagnostics saying why (logged at most once a second)."""
+        t = readings.t
+        self._suppressed += 1
+        if t - self._last_log >= 1.0 or t < self._last_log:
+            _log.warning(
+                "wbc t=%.3f: %s (%d failed ticks since the last report)",
+                t,
+                message,
+                self._suppressed,
+            )
+            self._last_log, self._suppressed = t, 0
+        joints: tuple[np.ndarray, np.ndarray] | None = None
+        if state is not None:
+            joints = (state.q[7:], state.v[6:])
+        else:
+            try:
+                joints = self.estimator.joints(readings)
+            except WalkmanError:
+                joints = None
+        if (
+            joints is None
+            or not math.isfinite(float(joints[0].sum() + joints[1].sum()))
+            or self._failures > self.config.joint.fallback_ticks
+        ):
+            cmd = self.joint.damp(t)
+        else:
+            cmd = self.joint.hold(t, joints[0], joints[1])
+        estimate = state.record if state is not None else self._last_estimate
+        if estimate is None:
+            estimate = EstimatedStateRecord(
+                t,
+                Pose(),
+                np.zeros(3),
+                np.zeros(3),
+                np.zeros(3),
+                np.zeros(3),
+                (Pose(), Pose()),
+                (False, False),
+            )
+        diag = WbcDiagnosticsRecord(
+            t=t,
+            status=status,
+            message=message[:500],
+            contact=estimate.contact,
+            com_position=estimate.p_com,
+        )
+        return cmd, diag, estimate
+
+
+__all__ = ["WholeBodyController", "reference_is_finite"]

@@ -1,0 +1,297 @@
+"""What every node adapter shares: sensor subscriptions assembled per tick, tick timing, main()."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import time
+from collections.abc import Callable, Iterator
+from typing import Any
+
+import numpy as np
+from rclpy.clock import Clock, ClockType
+
+from walkman_msgs_py import cdr
+from walkman_msgs_py import conversions as cv
+from walkman_msgs_py import topics
+from walkman_msgs_py.qos import make_subscription
+from walkman_msgs_py.records import LEFT, RIGHT, JointCommandRecord, SensorReadings
+from walkman_msgs_py.time import seconds_to_nanoseconds
+from walkman_msgs_py.sync import StateAssembler
+
+
+READY = "WALKMAN NODE READY"
+"""Printed by `run_node` once the node's publishers have their readers (the orchestrator waits)."""
+STARTUP_READERS = "startup_readers"
+"""ROS parameter: readers each publisher must have matched before READY (the recorder: 1)."""
+NOT_RECORDED = ("/rosout", "/parameter_events")
+
+
+def subscribe_sensors(node: Any, on_readings: Callable[[SensorReadings], None],
+                      ground_truth: bool = False, answer: Any = None) -> StateAssembler:
+    """Subscribe /joint_states, /imu, both F/T (and ground truth if asked); call back per full tick.
+
+    Args:
+        node: the rclpy node.
+        on_readings: called with each complete tick.
+        ground_truth: also wait for /ground_truth/odom.
+        answer: the publisher of the answers (/joint_command). Until it has matched the driver
+            and the `startup_readers` (the recorder), the newest tick is held, not passed on
+            (checked every 10 ms of wall time): the first answer then reaches both, once.
+    """
+    assembler = StateAssembler(expect_ground_truth=ground_truth)
+    readers = 1 + declare_startup_readers(node) if answer is not None else 0
+    held: list[SensorReadings] = []
+    gate: list[Any] = []  # the wall timer while the answer publisher lacks readers
+
+    def release() -> None:
+        if answer.get_subscription_count() < readers:
+            return
+        gate.pop().cancel()
+        if held:
+            on_readings(held.pop())
+
+    if readers:
+        gate.append(node.create_timer(0.01, release, clock=Clock(clock_type=ClockType.STEADY_TIME)))
+
+    def feed(result: SensorReadings | None) -> None:
+        if result is None:
+            return
+        if gate:
+            held[:] = [result]
+            return
+        on_readings(result)
+
+    # Raw subscriptions read by walkman_msgs_py.cdr: ~5-10 us a message instead of ~35-50 us to
+    # build rclpy's Python message and convert it (the records are the same, tests/contract).
+    read_joint_state = cdr.JointStateReader()
+    add_wrench = assembler.add_wrench
+    make_subscription(node, topics.JOINT_STATES,
+                      lambda b: feed(assembler.add_joint_state(read_joint_state(b))), raw=True)
+    make_subscription(node, topics.IMU, lambda b: feed(assembler.add_imu(cdr.imu_from_cdr(b))),
+                      raw=True)
+    make_subscription(node, topics.LEFT_FT,
+                      lambda b: feed(add_wrench(LEFT, cdr.wrench_from_cdr(b))), raw=True)
+    make_subscription(node, topics.RIGHT_FT,
+                      lambda b: feed(add_wrench(RIGHT, cdr.wrench_from_cdr(b))), raw=True)
+    if ground_truth:
+        make_subscription(node, topics.GROUND_TRUTH,
+                          lambda m: feed(assembler.add_ground_truth(cv.ground_truth_from_ros(m))))
+    node._walkman_sensor_assembler = assembler  # keep alive with the node
+    return assembler
+
+
+class CommandWriter:
+    """JointCommandRecord -> walkman_msgs/JointCommand CDR bytes, for `publisher.publish(bytes)`.
+
+    The message is built by the contract's `joint_command_to_ros` and serialized once per joint
+    order; later commands only rewrite its stamp and numbers in place (~3 instead of ~25 us).
+    """
+
+    def __init__(self) -> None:
+        """Nothing serialized yet."""
+        self._names: tuple[str, ...] | None = None
+        self._buffer = bytearray()
+        self._arrays: list[np.ndarray] = []
+
+    def __call__(self, r: JointCommandRecord) -> bytes:
+        """The serialized command."""
+        values = (r.q_ref, r.v_ref, r.tau_ref, r.kp, r.kd)
+        if r.names == self._names and all(
+                a.shape == np.shape(v) for a, v in zip(self._arrays, values, strict=True)):
+            cdr.set_stamp(self._buffer, seconds_to_nanoseconds(r.t))
+            for a, v in zip(self._arrays, values, strict=True):
+                a[:] = v
+        else:
+            from rclpy.serialization import serialize_message
+
+            self._arrays = []  # release the views before replacing the buffer
+            self._buffer = bytearray(serialize_message(cv.joint_command_to_ros(r)))
+            offsets = cdr.JointCommandReader().offsets(bytes(self._buffer))
+            self._arrays = [np.frombuffer(self._buffer, "<f8", n, o) for o, n in offsets]
+            self._names = r.names
+        return bytes(self._buffer)
+
+
+class TickStats:
+    """Per-tick compute time; `line()` is the parsable TICKSTATS line the benchmarks read.
+
+    Also the process CPU time from the first tick on (all threads: executor, DDS, callbacks).
+    """
+
+    def __init__(self, node_name: str) -> None:
+        self.node_name = node_name
+        self._samples: list[float] = []
+        self._t0 = 0.0
+        self._cpu0: float | None = None
+
+    def start(self) -> None:
+        """Mark the beginning of a tick."""
+        self._t0 = time.perf_counter()
+        if self._cpu0 is None:
+            self._cpu0 = time.process_time()
+
+    def stop(self) -> None:
+        """Mark the end of a tick."""
+        self._samples.append(time.perf_counter() - self._t0)
+
+    def line(self) -> str:
+        """'TICKSTATS node=<name> median_us=<x> p99_us=<y> n=<n> cpu_us_per_tick=<z>'."""
+        if not self._samples:
+            return f"TICKSTATS node={self.node_name} median_us=nan p99_us=nan n=0"
+        s = np.array(self._samples) * 1e6
+        cpu = (time.process_time() - (self._cpu0 or 0.0)) * 1e6 / len(s)
+        return (f"TICKSTATS node={self.node_name} median_us={np.median(s):.1f} "
+                f"p99_us={np.percentile(s, 99):.1f} n={len(s)} cpu_us_per_tick={cpu:.1f}")
+
+
+def declare_startup_readers(node: Any) -> int:
+    """The node's `startup_readers` parameter (declared, default 0, if not yet)."""
+    if not node.has_parameter(STARTUP_READERS):
+        node.declare_parameter(STARTUP_READERS, 0)
+    return int(node.get_parameter(STARTUP_READERS).value)
+
+
+def unmatched_publishers(node: Any, readers: int) -> list[str]:
+    """Topics of `node`'s publishers (but rclpy's own) with fewer than `readers` matched readers.
+
+    The count is the DDS writer's matched readers: a message published once it is reached is
+    delivered to them (reliable QoS), so a graph whose publishers all reach the recorder before
+    the clock starts loses nothing to start-up discovery.
+    """
+    return [p.topic_name for p in node.publishers
+            if p.topic_name not in NOT_RECORDED and p.get_subscription_count() < readers]
+
+
+def wait_for_readers(node: Any, executor: Any, readers: int, timeout: float = 30.0,
+                     stopped: Callable[[], bool] = lambda: False) -> None:
+    """Spin until every publisher of `node` has `readers` matched readers (or `timeout` [s] wall,
+    or `stopped()`).
+
+    Discovery between two processes can take a second or more on a loaded machine: a message a
+    publisher sends before its reader is matched is lost (volatile QoS).
+    """
+    import rclpy
+
+    deadline = time.monotonic() + timeout
+    while (readers > 0 and rclpy.ok() and not stopped()
+           and (missing := unmatched_publishers(node, readers))):
+        if time.monotonic() > deadline:
+            node.get_logger().warning(f"starting although {missing} have < {readers} readers")
+            return
+        executor.spin_once(timeout_sec=0.01)
+
+
+def take_leftovers(node: Any) -> int:
+    """Take and handle, outside the executor, every message waiting in `node`'s subscriptions.
+
+    rclpy's EventsExecutor handles as many messages as the middleware's event said; a message
+    an event missed would stay untaken (seen in the recorder under load). In lockstep one such
+    message stalls the loop, so the spin loops call this when they have been idle for a while.
+    """
+    from rclpy.subscription import Subscription
+
+    taken = 0
+    for sub in list(node.subscriptions):
+        with sub.handle:
+            while (msg_info := sub.handle.take_message(sub.msg_type, sub.raw)) is not None:
+                if sub._callback_type is Subscription.CallbackType.MessageOnly:
+                    sub.callback(msg_info[0])
+                else:
+                    sub.callback(*msg_info)
+                taken += 1
+    return taken
+
+
+@contextlib.contextmanager
+def profiled(name: str) -> Iterator[None]:
+    """cProfile the block into `$WALKMAN_PROFILE/<name>.prof` when that variable names a folder.
+
+    The main thread only (the executor's callbacks run there); `python -m pstats FILE` reads it.
+    """
+    folder = os.environ.get("WALKMAN_PROFILE")
+    if not folder:
+        yield
+        return
+    import cProfile
+
+    profile = cProfile.Profile()
+    profile.enable()
+    try:
+        yield
+    finally:
+        profile.disable()
+        os.makedirs(folder, exist_ok=True)
+        profile.dump_stats(os.path.join(folder, f"{name}.prof"))
+
+
+def wait_for_acks(node: Any, timeout: float = 3.0) -> None:
+    """Wait (at most `timeout` s in all) until every reader acknowledged `node`'s messages.
+
+    A node that exits first takes its unacknowledged messages along: a recorder a few hundred
+    ticks behind (loaded machine) would lose the run's last commands.
+    """
+    from rclpy.duration import Duration
+
+    deadline = time.monotonic() + timeout
+    for pub in list(node.publishers):
+        if pub.topic_name not in NOT_RECORDED:
+            pub.wait_for_all_acked(Duration(seconds=max(deadline - time.monotonic(), 0.0)))
+
+
+def run_node(make_node: Callable[[], Any], args: list[str] | None = None,
+             executor: str = "events") -> None:
+    """Spin a node until SIGINT, SIGTERM or rclpy.shutdown, let its readers catch up, clean up.
+
+    Before spinning, waits until each of the node's publishers has matched the `startup_readers`
+    parameter's number of readers (set by the orchestrator: the recorder), then prints READY.
+    At the end, waits (<= 3 s) until its messages are acknowledged (`wait_for_acks`).
+
+    Args:
+        make_node: builds the node (after rclpy.init).
+        args: command line (ROS arguments).
+        executor: 'events' (rclpy.experimental.EventsExecutor: several times less CPU per
+            message than the default executor) or 'single' (rclpy's SingleThreadedExecutor).
+
+    Prints the node's TICKSTATS line at exit if it has a `tick_stats` attribute, and CPUSTATS.
+    """
+    import signal
+
+    import rclpy
+    from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+    from rclpy.experimental import EventsExecutor
+    from rclpy.signals import SignalHandlerOptions
+
+    stop: list[int] = []  # not rclpy's handlers: they shut the context down before the acks
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda signum, frame: stop.append(signum))
+    node, cpu0 = None, None
+    try:
+        node = make_node()
+        spinner = EventsExecutor() if executor == "events" else SingleThreadedExecutor()
+        spinner.add_node(node)
+        wait_for_readers(node, spinner, declare_startup_readers(node), stopped=lambda: bool(stop))
+        print(f"{READY} {node.get_name()}", flush=True)
+        cpu0 = time.process_time()
+        with profiled(node.get_name()):
+            sweep = time.monotonic() + 0.1
+            while rclpy.ok() and not stop:  # not spin(): EventsExecutor.spin() dispatches nothing
+                spinner.spin_once(timeout_sec=0.1)
+                if time.monotonic() >= sweep:  # a message no event announced: take it now
+                    take_leftovers(node)
+                    sweep = time.monotonic() + 0.1
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            stats = getattr(node, "tick_stats", None)
+            if stats is not None:
+                print(stats.line(), flush=True)
+            if cpu0 is not None:
+                print(f"CPUSTATS node={node.get_name()} cpu_s={time.process_time() - cpu0:.3f}",
+                      flush=True)
+            if rclpy.ok():
+                wait_for_acks(node)
+            node.destroy_node()
+        rclpy.try_shutdown()

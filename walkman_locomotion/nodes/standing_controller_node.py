@@ -1,0 +1,59 @@
+"""Standing controller node: joint PD around the initial posture + gravity compensation (issue 2).
+
+Subscribes the robot's sensors (encoders, IMU, foot F/T), publishes /joint_command stamped with the
+stamp of the state it answers. The simplest controller that closes the loop end to end.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from rclpy.node import Node
+
+import walkman_description as wd
+from walkman_locomotion.control.standing_controller import StandingConfig, StandingController
+from walkman_locomotion.nodes.common import (
+    CommandWriter,
+    TickStats,
+    run_node,
+    subscribe_sensors,
+)
+from walkman_msgs_py import topics
+from walkman_msgs_py.params import declare_config
+from walkman_msgs_py.qos import make_publisher
+from walkman_msgs_py.records import SensorReadings
+
+
+def build_controller(config: StandingConfig) -> StandingController:
+    """The controller for the configured robot variant, holding its standing posture."""
+    model = wd.load_pinocchio(config.variant, tuple(config.foot_size))
+    names = wd.joint_names(config.variant)
+    posture = wd.standing_posture(config.variant)
+    return StandingController(config, model, names, np.array([posture.get(n, 0.0) for n in names]))
+
+
+class StandingControllerNode(Node):
+    """Thin adapter: sensors in, StandingController.step, joint command out."""
+
+    def __init__(self, controller: StandingController | None = None) -> None:
+        super().__init__("standing_controller")
+        config = declare_config(self, StandingConfig)
+        self.controller = controller or build_controller(config)
+        self.tick_stats = TickStats(self.get_name())
+        self._publisher = make_publisher(self, topics.JOINT_COMMAND)
+        self._serialize = CommandWriter()
+        subscribe_sensors(self, self._on_readings, answer=self._publisher)
+
+    def _on_readings(self, readings: SensorReadings) -> None:
+        self.tick_stats.start()
+        command = self.controller.step(readings)
+        self._publisher.publish(self._serialize(command))
+        self.tick_stats.stop()
+
+
+def main(args: list[str] | None = None) -> None:
+    """Run the standing controller node."""
+    run_node(StandingControllerNode, args)
+
+
+if __name__ == "__main__":
+    main()

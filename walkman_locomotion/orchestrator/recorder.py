@@ -1,0 +1,236 @@
+"""The recorder's MCAP side: serialized CDR messages in, a chunked ROS 2 MCAP file out (no rclpy).
+
+Timestamps (a deliberate choice, so that replay is sim-time true): an MCAP message's `log_time`
+and `publish_time` are the message's own header stamp when its type starts with a
+std_msgs/Header (or is a builtin_interfaces/Time, like /clock), read straight from the CDR bytes;
+otherwise the latest /clock time seen when it was received. Receive wall time is not stored.
+
+`append` only enqueues (it runs in the subscription callback, 1 kHz x ~7 topics); a writer thread
+drains the queue into the file. Chunks (~1 MB, zstd) make a killed run readable up to its last
+chunk; `close` finalizes (summary, index) and must run on every exit path.
+
+A `tap` (the `TfWriter`: /tf, /tf_static, /markers for Foxglove) sees, in the writer thread, the
+messages of its input topics as they are written and returns messages to write into the same file,
+with their own log times. The subscription callbacks never run it; a failing tap is logged and
+the recording goes on.
+"""
+
+from __future__ import annotations
+
+import collections
+import logging
+import struct
+import threading
+import time
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import IO, Protocol
+
+from mcap.writer import CompressionType, Writer
+
+from walkman_locomotion.orchestrator.tf_writer import TfWriterConfig
+from walkman_msgs_py import schemas
+
+log = logging.getLogger(__name__)
+
+_COMPRESSION = {
+    "zstd": CompressionType.ZSTD,
+    "lz4": CompressionType.LZ4,
+    "none": CompressionType.NONE,
+}
+_STAMP = struct.Struct("<iI")
+_STAMP_BE = struct.Struct(">iI")
+
+
+@dataclass(frozen=True)
+class RecorderConfig:
+    """Recorder node parameters.
+
+    Attributes:
+        output: path of the MCAP file.
+        chunk_size: [bytes] uncompressed chunk size; a killed run loses at most the open chunk.
+        compression: 'zstd', 'lz4' or 'none'.
+        discovery_period: [s] (wall) how often to look for topics not in the topic table.
+        depth: subscription queue depth: 10 s at 1 kHz, so a recorder starved of CPU for a while
+            (a loaded 2-core machine) loses nothing once the writer's samples are acknowledged.
+        exclude: comma-separated topics never recorded.
+        tf: what is computed for Foxglove (/tf, /tf_static, /markers; `tf.rate` 0 = nothing).
+    """
+
+    output: str = "run.mcap"
+    chunk_size: int = 1024 * 1024
+    compression: str = "zstd"
+    discovery_period: float = 0.5
+    depth: int = 10000
+    exclude: str = ""
+    tf: TfWriterConfig = field(default_factory=TfWriterConfig)
+
+    def __post_init__(self) -> None:
+        """Validate the fields."""
+        if self.compression not in _COMPRESSION:
+            raise ValueError(
+                f"compression {self.compression!r}: expected one of {sorted(_COMPRESSION)}"
+            )
+        if self.chunk_size <= 0 or self.depth <= 0 or self.discovery_period <= 0:
+            raise ValueError("chunk_size, depth and discovery_period must be > 0")
+
+
+def cdr_stamp_ns(data: bytes) -> int:
+    """Nanoseconds of the builtin_interfaces/Time that starts a CDR payload (after its header)."""
+    sec, nsec = (_STAMP if data[1] & 1 else _STAMP_BE).unpack_from(data, 4)
+    return sec * 1_000_000_000 + nsec
+
+
+class Tap(Protocol):
+    """Computes messages from recorded ones, in the writer thread (see the module docstring).
+
+    Attributes:
+        inputs: topics it reads.  outputs: topic -> ROS type of what it writes.
+    """
+
+    inputs: frozenset[str]
+    outputs: dict[str, str]
+
+    def feed(
+        self, topic: str, log_ns: int, clock_ns: int, data: bytes
+    ) -> Iterable[tuple[str, int, bytes]]:
+        """One written message in (log time and latest /clock [ns]); (topic, log time, CDR) out."""
+        ...
+
+
+class McapRecorder:
+    """Thread-safe MCAP writer for serialized messages.
+
+    Attributes:
+        path: output file.  counts: messages written per topic.  received: messages appended.
+        tap: computes more messages from the written ones (None: none).
+    """
+
+    def __init__(
+        self,
+        path: Path | str,
+        chunk_size: int = 1024 * 1024,
+        compression: str = "zstd",
+        flush_period: float = 0.02,
+        tap: Tap | None = None,
+    ) -> None:
+        """Build it (see the class docstring)."""
+        p = Path(path)
+        p.parent.mkdir(parents=True, exist_ok=True)
+        stream: IO[bytes] = open(p, "wb")  # noqa: SIM115 - closed in close()
+        writer = Writer(stream, chunk_size=chunk_size, compression=_COMPRESSION[compression])
+        writer.start(profile="ros2", library="walkman recorder")
+        self.path = p
+        self.counts: dict[str, int] = {}
+        self._stream = stream
+        self._writer = writer
+        self._lock = threading.Lock()
+        self._queue: collections.deque[tuple[int, bytes, int]] = collections.deque()
+        self._channels: dict[int, tuple[str, bool]] = {}  # id -> (topic, stamped)
+        self._schemas: dict[str, int] = {}
+        self._clock_ns = 0
+        self.received = 0
+        self.cpu_at_first: float | None = None  # process CPU time [s] at the first /clock
+        self.writer_cpu = 0.0  # CPU time [s] of the writer thread
+        self._closed = False
+        self._stop = threading.Event()
+        self._flush_period = flush_period
+        self.tap = tap
+        self._tap_inputs = tap.inputs if tap is not None else frozenset()
+        self._tap_channels: dict[str, int] = {}
+        self._tap_errors = 0
+        self._thread = threading.Thread(target=self._run, name="mcap-writer", daemon=True)
+        self._thread.start()
+
+    def add_channel(self, topic: str, type_name: str) -> int:
+        """Register `topic` of type `type_name` (schema from the installed .msg); returns its id.
+
+        Raises:
+            ContractError: the type's .msg files are not installed.
+        """
+        text = schemas.schema_text(type_name)
+        stamped = schemas.has_leading_stamp(type_name)
+        with self._lock:
+            if type_name not in self._schemas:
+                self._schemas[type_name] = self._writer.register_schema(
+                    type_name, "ros2msg", text.encode()
+                )
+            cid = self._writer.register_channel(topic, "cdr", self._schemas[type_name])
+            self._channels[cid] = (topic, stamped)
+            self.counts.setdefault(topic, 0)
+        return cid
+
+    def set_clock(self, data: bytes) -> None:
+        """Note the time of a serialized rosgraph_msgs/Clock (used for unstamped messages)."""
+        self._clock_ns = cdr_stamp_ns(data)
+        if self.cpu_at_first is None:
+            self.cpu_at_first = time.process_time()
+
+    def append(self, channel_id: int, data: bytes) -> None:
+        """Queue one serialized message (cheap: safe at kHz rates in a subscription callback)."""
+        self._queue.append((channel_id, data, self._clock_ns))
+        self.received += 1
+
+    def _drain(self) -> None:
+        with self._lock:
+            while self._queue:
+                cid, data, clock_ns = self._queue.popleft()
+                topic, stamped = self._channels[cid]
+                try:
+                    t = cdr_stamp_ns(data) if stamped else clock_ns
+                except struct.error:
+                    t = clock_ns
+                self._add(cid, topic, t, data)
+                if topic in self._tap_inputs:
+                    self._feed_tap(topic, t, clock_ns, data)
+            self._stream.flush()  # a finished chunk reaches the OS at once: a SIGKILL keeps it
+
+    def _add(self, cid: int, topic: str, t: int, data: bytes) -> None:
+        n = self.counts[topic]
+        self._writer.add_message(cid, log_time=t, data=data, publish_time=t, sequence=n)
+        self.counts[topic] = n + 1
+
+    def _feed_tap(self, topic: str, t: int, clock_ns: int, data: bytes) -> None:
+        """Write what the tap computes from one message (the lock is held)."""
+        assert self.tap is not None
+        try:
+            for out_topic, out_t, out_data in self.tap.feed(topic, t, clock_ns, data):
+                cid = self._tap_channels.get(out_topic)
+                if cid is None:  # opened at its first message: no empty /markers channel
+                    type_name = self.tap.outputs[out_topic]
+                    if type_name not in self._schemas:
+                        self._schemas[type_name] = self._writer.register_schema(
+                            type_name, "ros2msg", schemas.schema_text(type_name).encode()
+                        )
+                    cid = self._writer.register_channel(out_topic, "cdr", self._schemas[type_name])
+                    self._tap_channels[out_topic] = cid
+                    self.counts.setdefault(out_topic, 0)
+                self._add(cid, out_topic, out_t, out_data)
+        except Exception:  # noqa: BLE001 - a visualization bug must never cost the recording
+            self._tap_errors += 1
+            if self._tap_errors == 1 or self._tap_errors % 1000 == 0:
+                log.exception("tap failed on %s (%d failures so far)", topic, self._tap_errors)
+
+    def _run(self) -> None:
+        while not self._stop.is_set():
+            self._drain()
+            self.writer_cpu = time.thread_time()
+            self._stop.wait(self._flush_period)
+
+    def pending(self) -> int:
+        """Messages queued but not yet written."""
+        return len(self._queue)
+
+    def close(self) -> None:
+        """Write what is queued, finalize the file (summary, indexes) and close it. Idempotent."""
+        if self._closed:
+            return
+        self._stop.set()
+        self._thread.join()
+        self._drain()
+        with self._lock:
+            self._writer.finish()
+            self._stream.close()
+            self._closed = True
+        log.info("wrote %s: %s", self.path, self.counts)

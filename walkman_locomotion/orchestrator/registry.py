@@ -1,0 +1,196 @@
+"""Which module runs each node key of a scenario, and what the scenario tells each node.
+
+Scenario files name nodes by key (`nodes: {standing_controller: {...}}`); this table maps a key to
+the Python module started as `python -m MODULE --ros-args -r __node:=KEY --params-file FILE`.
+`scenario_parameters` gives the parameters every run derives from the scenario itself (nested
+scenario data as JSON strings); the scenario's own `nodes.KEY` parameters are merged on top.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+from walkman_locomotion.scenario.schema import BoxTerrain, Scenario, SlopeTerrain
+
+
+@dataclass(frozen=True)
+class NodeEntry:
+    """One runnable node.
+
+    Attributes:
+        module: Python module with a `main()` run by `python -m`.
+        use_sim_time: follow /clock (False for the clock's source, the sim bridge, and for nodes
+            that read no clock: each /clock reader costs the bridge and the reader CPU per tick).
+        always: started in every run, whether or not the scenario lists it.
+        config: 'module:Class[,module:Class]' of the node's config dataclasses, used to reject
+            unknown parameter names and wrong types before start ('' = not checked).
+        stop_timeouts: [s] waited after SIGINT, then after SIGTERM, before SIGKILL.
+        ready_line: what the node prints once its publishers reach their readers (the run's
+            clock starts after every such line; None: not waited for).
+    """
+
+    module: str
+    use_sim_time: bool = True
+    always: bool = False
+    config: str = ""
+    stop_timeouts: tuple[float, float] = (5.0, 3.0)
+    ready_line: str | None = None
+
+
+NODE_READY = "WALKMAN NODE READY"  # = walkman_locomotion.nodes.common.READY
+
+SIM_BRIDGE = "sim_bridge"
+SCENARIO = "scenario"
+RECORDER = "recorder"
+
+NODE_MODULES: dict[str, NodeEntry] = {
+    SIM_BRIDGE: NodeEntry(
+        "walkman_sim_bridge.node",
+        use_sim_time=False,
+        config="walkman_sim_bridge.config:BridgeConfig,walkman_sim_bridge.config:SimParameters",
+    ),
+    "standing_controller": NodeEntry(  # no clock: it answers each state with the state's stamp
+        "walkman_locomotion.nodes.standing_controller_node", ready_line=NODE_READY,
+        use_sim_time=False,
+        config="walkman_locomotion.control.standing_controller:StandingConfig",
+    ),
+    # wbc and planners: no clock either, they answer each message with its stamp (a /clock
+    # reader costs the bridge ~35 us per tick, and the reader's process as much again)
+    "wbc": NodeEntry(
+        "walkman_locomotion.nodes.wbc_node", ready_line=NODE_READY, use_sim_time=False,
+        config="walkman_locomotion.control.wbc_config:WbcConfig,"
+        "walkman_locomotion.nodes.wbc_node:WbcNodeConfig",
+    ),
+    "footstep_planner": NodeEntry(
+        "walkman_locomotion.nodes.footstep_planner_node", ready_line=NODE_READY,
+        use_sim_time=False,
+    ),
+    "mpc_planner": NodeEntry(
+        "walkman_locomotion.nodes.mpc_planner_node", ready_line=NODE_READY, use_sim_time=False
+    ),
+    "forward_model_replanner": NodeEntry(
+        "walkman_locomotion.nodes.forward_model_replanner_node",
+        ready_line=NODE_READY,
+        config="walkman_locomotion.nodes.forward_model_replanner_node:ForwardModelReplannerNodeConfig",
+    ),
+    SCENARIO: NodeEntry(  # times its schedule by its own /clock subscription
+        "walkman_locomotion.nodes.scenario_node", ready_line=NODE_READY,
+        use_sim_time=False,
+        always=True,
+        config="walkman_locomotion.nodes.scenario_node:ScenarioNodeConfig",
+    ),
+    RECORDER: NodeEntry(  # logs at stamps, reading /clock itself (raw): no second /clock reader
+        "walkman_locomotion.orchestrator.recorder_node",
+        use_sim_time=False,
+        always=True,
+        config="walkman_locomotion.orchestrator.recorder:RecorderConfig",
+        stop_timeouts=(15.0, 5.0),
+    ),
+}
+
+
+PLANNER_LOCKSTEP: dict[str, dict[str, Any]] = {
+    "wbc": {"reference_lockstep": True},  # tick k uses the reference of the estimate of k-1
+    "footstep_planner": {"decision_period": 0.1},  # [s] inputs at (n + 1/2) 0.1 s, or touch-downs
+    "mpc_planner": {"plan_delay": 0.02},  # [s] a plan re-made at a touch-down is taken 20 ticks on
+}
+"""What a lockstep run with an mpc_planner adds: the planners join the lockstep (deterministic)."""
+ESTIMATE_READERS = ("mpc_planner", "footstep_planner", "forward_model_replanner")
+"""Nodes subscribing /estimated_state (the wbc's `estimate_readers`, with the recorder)."""
+
+
+DRIVER_MODULES = {
+    "mujoco": "walkman_sim_bridge.node",
+    "rigid_body": "walkman_sim_bridge.rigid_body_node",
+}
+"""Scenario `driver:` -> module run under the node key `sim_bridge` (same parameters for all)."""
+
+
+def _bridge_terrain(scenario: Scenario) -> str:
+    """The terrain in the sim bridge's dict form (walkman_sim_bridge.terrain.terrain_from_dict)."""
+    out: list[dict[str, Any]] = []
+    for t in scenario.terrain:
+        if isinstance(t, SlopeTerrain):
+            out.append(
+                {
+                    "type": "slope",
+                    "angle": t.angle,
+                    "start": [t.start_x, t.start_y],
+                    "length": t.length,
+                    "width": t.width,
+                    "yaw": t.yaw,
+                    "thickness": t.thickness,
+                }
+            )
+        elif isinstance(t, BoxTerrain):
+            out.append(
+                {"type": "box", "size": list(t.size), "position": list(t.position), "yaw": t.yaw}
+            )
+        else:
+            out.append({"type": "flat"})
+    return json.dumps(out)
+
+
+def _bridge_disturbances(scenario: Scenario) -> str:
+    """The pushes in the sim bridge's dict form (walkman_sim_bridge.perturbations)."""
+    return json.dumps([asdict(d) for d in scenario.disturbances])
+
+
+def commands_json(scenario: Scenario) -> str:
+    """The schedule for the scenario node: [{'kind': 'VelocityCommand'|'FootstepCommand', ...}]."""
+    return json.dumps([{"kind": type(c).__name__, **asdict(c)} for c in scenario.commands])
+
+
+def robot_parameters(scenario: Scenario) -> dict[str, Any]:
+    """Variant and foot_size [m] (the description's default when the scenario sets none)."""
+    size = scenario.robot.foot_size
+    if size is None:
+        from walkman_description.params import DEFAULT_FOOT_SIZE
+
+        size = DEFAULT_FOOT_SIZE
+    return {"variant": scenario.robot.variant, "foot_size": [float(x) for x in size]}
+
+
+def scenario_parameters(
+    key: str, scenario: Scenario, run_dir: Path, mode: str, recording: bool = True
+) -> dict[str, Any]:
+    """Parameters node `key` gets from the scenario (before the scenario's `nodes.KEY` overrides).
+
+    Args:
+        key: node key.
+        scenario: the loaded scenario.
+        run_dir: the run's output directory.
+        mode: 'lockstep' or 'realtime' (the scenario's, or the command line override).
+        recording: the recorder runs (the bridge then also waits for its /joint_states reader).
+    """
+    entry = NODE_MODULES.get(key)
+    params: dict[str, Any] = {"use_sim_time": entry.use_sim_time if entry else True}
+    if key != RECORDER:  # every publisher reaches the recorder before the clock starts
+        params.update(startup_readers=1 if recording else 0)
+    if key == RECORDER:
+        params.update(output=str(run_dir / "run.mcap"))
+        return params
+    params.update(robot_parameters(scenario))
+    if key == SIM_BRIDGE:
+        params.update(
+            duration=float(scenario.duration),
+            mode=mode,
+            physics_rate=float(scenario.physics.rate),
+            control_rate=float(scenario.physics.control_rate),
+            friction=float(scenario.physics.friction),
+            publish_ground_truth=True,
+            expected_subscribers=2 if recording else 1,
+            terrain=_bridge_terrain(scenario),
+            disturbances=_bridge_disturbances(scenario),
+        )
+    elif key == SCENARIO:
+        params.update(commands=commands_json(scenario))
+    if mode == "lockstep" and "mpc_planner" in scenario.nodes:
+        params.update(PLANNER_LOCKSTEP.get(key, {}))
+        if key == "wbc":  # its first tick waits until the planners (and recorder) read estimates
+            readers = sum(k in scenario.nodes for k in ESTIMATE_READERS) + int(recording)
+            params.update(estimate_readers=readers)
+    return params

@@ -1,0 +1,87 @@
+"""Predefined CoM height from the footstep heights, for the height-change MPC (eq. 3.9).
+
+The ground (ZMP plane) height moves from one stance sole to the next with a quintic smooth-step
+over each transfer and the single support after it (the whole step, so that knots T apart sample
+its acceleration), and to the soles' mean height over the final transfer. The CoM keeps
+`com_height` above it: C_z = ground + h, C̈_z = ground'' and, per knot, K = h / (C̈_z + g).
+On flat ground K = h/g, the constant-height case of eq. (3.2).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from walkman_locomotion.planning.contact_schedule import ContactSchedule, Support
+from walkman_msgs_py.records import LEFT, RIGHT
+
+
+def _stance_height(schedule: ContactSchedule, i: int) -> float:
+    """Sole height carrying the robot at the end of phase i (the mean of both in a final stance)."""
+    phase = schedule.phases[i]
+    if phase.support == Support.LEFT:
+        return float(phase.feet[LEFT].position[2])
+    if phase.support == Support.RIGHT:
+        return float(phase.feet[RIGHT].position[2])
+    if phase.step_index >= 0:
+        stance = 1 - schedule.steps[phase.step_index].side
+        return float(phase.feet[stance].position[2])
+    return float(0.5 * (phase.feet[LEFT].position[2] + phase.feet[RIGHT].position[2]))
+
+
+class StepHeightProfile:
+    """CoM height profile following the soles; callable as a lipm_mpc.HeightProfile.
+
+    Attributes:
+        schedule: the contact schedule.
+        com_height: CoM height above the ground [m].
+    """
+
+    schedule: ContactSchedule
+    com_height: float
+
+    def __init__(self, schedule: ContactSchedule, com_height: float) -> None:
+        """Tabulate the blend segments (start, duration, from, to) of the ground height."""
+        phases = schedule.phases
+        first = phases[0]
+        z = float(np.mean([f.position[2] for f in first.feet if f is not None]))
+        segments = []
+        for i, phase in enumerate(phases):
+            if phase.support != Support.DOUBLE:
+                continue
+            if phase.step_index >= 0:  # the transfer and the single support that follows
+                z1 = _stance_height(schedule, i)
+                segments.append((phase.t_start, phases[i + 1].t_end - phase.t_start, z, z1))
+            else:
+                z1 = _stance_height(schedule, i)
+                segments.append((phase.t_start, phase.t_end - phase.t_start, z, z1))
+            z = z1
+        table = np.array(segments, dtype=float)
+        self.schedule = schedule
+        self.com_height = com_height
+        self._t0, self._D, self._z0, self._z1 = table.T
+
+    def ground(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Ground height [m], its rate [m/s] and acceleration [m/s^2] at times t, (n,) each."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        i = np.clip(np.searchsorted(self._t0, t, side="right") - 1, 0, len(self._t0) - 1)
+        D = np.where(np.isfinite(self._D[i]) & (self._D[i] > 0.0), self._D[i], np.inf)
+        s = np.clip((t - self._t0[i]) / D, 0.0, 1.0)
+        inside = (s > 0.0) & (s < 1.0)
+        dz = self._z1[i] - self._z0[i]
+        blend = s**3 * (10.0 - 15.0 * s + 6.0 * s**2)
+        rate = np.where(inside, 30.0 * s**2 * (1.0 - s) ** 2 / D, 0.0)
+        acc = np.where(inside, 60.0 * s * (1.0 - s) * (1.0 - 2.0 * s) / D**2, 0.0)
+        return self._z0[i] + dz * blend, dz * rate, dz * acc
+
+    def com_z(self, t: float) -> np.ndarray:
+        """CoM height, vertical velocity and acceleration at t, (3,)."""
+        z, dz, ddz = self.ground(np.array([t]))
+        return np.array([z[0] + self.com_height, dz[0], ddz[0]])
+
+    def __call__(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(CoM height above the ZMP plane, C̈_z) at times t, for K of eq. (3.9)."""
+        _, _, ddz = self.ground(t)
+        return np.full(len(ddz), self.com_height), ddz
+
+
+__all__ = ["StepHeightProfile"]

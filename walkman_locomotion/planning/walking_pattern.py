@@ -1,0 +1,310 @@
+"""Walking pattern generator: footsteps (3.6), MPC (3.4/3.7, 3.9), re-planning (3.10-3.11), swings.
+
+`WalkingPatternGenerator.step(com_state, t, soles)` is the one call a planner node makes at its
+rate; it returns a LocomotionTarget (CoM, ZMP, both soles with derivatives, contact flags, base
+yaw) and the footstep events since the last call. Velocity commands regenerate the footsteps that
+have not lifted off yet; an explicit footstep plan is validated first and replaces them. At each
+touch-down the schedule is re-anchored on the landed sole, measured if given, so that tracking
+is relative to the support foot (§3.3.1) and global drift does not accumulate in the plan.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from walkman_locomotion.planning.contact_schedule import ContactSchedule, FootPose
+from walkman_locomotion.planning.footstep_mpc import FootstepMpc, FootstepMpcConfig
+from walkman_locomotion.planning.footsteps import (
+    Footstep,
+    FootstepConfig,
+    FootstepGenerator,
+    validate_footsteps,
+)
+from walkman_locomotion.planning.height_profile import StepHeightProfile
+from walkman_locomotion.planning.lipm_mpc import LipmMpc, LipmMpcConfig, MpcPlan
+from walkman_locomotion.planning.locomotion_target import FootstepEvent, LocomotionTarget
+from walkman_locomotion.planning.replanning import Replanner, ReplanningConfig
+from walkman_locomotion.planning.support_polygon import rotation_2d
+from walkman_locomotion.planning.swing_trajectory import FootTrajectoryPoint, SwingTrajectory
+from walkman_msgs_py.records import COMPLETED, LEFT, RIGHT, STARTED
+
+
+@dataclass(frozen=True)
+class WalkingPatternConfig:
+    """Composition of the planners' parameters."""
+
+    footsteps: FootstepConfig = field(default_factory=FootstepConfig)
+    mpc: LipmMpcConfig = field(default_factory=LipmMpcConfig)  # eq. 3.4-3.5
+    footstep_mpc: FootstepMpcConfig = field(default_factory=FootstepMpcConfig)  # eq. 3.7-3.8
+    replanning: ReplanningConfig = field(default_factory=ReplanningConfig)
+    optimize_footsteps: bool = False  # use footstep_mpc instead of mpc
+    retarget_margin: float = 0.0  # [m] a swing is retargeted when its foothold moves more
+
+    @property
+    def active_mpc(self) -> LipmMpcConfig:
+        """The MPC configuration in use."""
+        return self.footstep_mpc if self.optimize_footsteps else self.mpc
+
+
+class WalkingPatternGenerator:
+    """Composes FootstepGenerator, (Footstep)LipmMpc, Replanner and swing trajectories.
+
+    Attributes:
+        config: parameters.
+        schedule: the current contact schedule, from the last touch-down (or start) on.
+    """
+
+    config: WalkingPatternConfig
+    schedule: ContactSchedule
+
+    def __init__(
+        self, config: WalkingPatternConfig, t: float, left: FootPose, right: FootPose
+    ) -> None:
+        """Stand in double support on (left, right) from t; the first step() plans from its CoM."""
+        mpc = (
+            FootstepMpc(config.footstep_mpc, config.footsteps)
+            if config.optimize_footsteps
+            else LipmMpc(config.mpc)
+        )
+        self.config = config
+        self._generator = FootstepGenerator(config.footsteps)
+        self._replanner = Replanner(config.replanning, mpc)
+        self._command: np.ndarray | None = np.zeros(3)
+        self._next_id = 0
+        # per scheduled step: (running step id, index in an explicit plan or -1)
+        self._meta: list[tuple[int, int]] = []
+        self._anchor: tuple[float, FootPose, FootPose, np.ndarray | None] = (t, left, right, None)
+        self._swing: SwingTrajectory | None = None
+        self._last_t = t
+        self._events: list[FootstepEvent] = []
+        self._nominal = np.zeros((0, 2))
+        self._profile: StepHeightProfile | None = None
+        self._rebuild([], [])
+
+    # -- inputs ----------------------------------------------------------------------------------
+
+    def set_velocity_command(self, vx: float, vy: float, wz: float, t: float) -> None:
+        """Walk at (vx, vy) [m/s] and turn at wz [rad/s] in the heading frame; zero stops.
+
+        Steps not yet lifted off are regenerated (eq. 3.6); a zero command ends with the feet side
+        by side in double support.
+
+        Args:
+            vx: forward velocity [m/s].
+            vy: lateral velocity [m/s].
+            wz: yaw rate [rad/s].
+            t: time of the command [s].
+        """
+        self._command = np.array([vx, vy, wz], dtype=float)
+        kept, left, right, swing_side, standing = self._prepare(t)
+        if swing_side is None:
+            swing_side = LEFT if (vy > 0.0 or (vy == 0.0 and wz > 0.0)) else RIGHT
+        new = self._generator.generate((vx, vy, wz), swing_side, left, right, first_step=standing)
+        if not kept and not standing and new and self.schedule.steps:
+            new[0] = replace(new[0], transfer_duration=self.schedule.steps[0].transfer_duration)
+        nominal = np.r_[
+            self._nominal[: len(kept)], np.array([s.position[:2] for s in new]).reshape(-1, 2)
+        ]
+        self._rebuild(
+            kept + new, self._meta[: len(kept)] + self._reuse_meta(len(kept), len(new)), nominal
+        )
+
+    def set_footstep_plan(self, steps: Sequence[Footstep], t: float) -> list[tuple[int, str]]:
+        """Replace the steps not yet lifted off by an explicit plan, if it is valid.
+
+        Args:
+            steps: footsteps in the plan's frame, durations > 0 (fill defaults beforehand).
+            t: time of the request [s].
+
+        Returns:
+            validate_footsteps' (index, reason) list; empty when the plan was accepted.
+        """
+        kept, left, right, _, _ = self._prepare(t, dry_run=True)
+        problems = validate_footsteps(steps, (left, right), self.config.footsteps)
+        if problems:
+            return problems
+        kept, left, right, _, _ = self._prepare(t)
+        self._command = None
+        meta = [(self._next_id + i, i) for i in range(len(steps))]
+        self._next_id += len(steps)
+        nominal = np.r_[
+            self._nominal[: len(kept)], np.array([s.position[:2] for s in steps]).reshape(-1, 2)
+        ]
+        self._rebuild(kept + list(steps), self._meta[: len(kept)] + meta, nominal)
+        return []
+
+    # -- the tick --------------------------------------------------------------------------------
+
+    def step(
+        self, com_state: np.ndarray, t: float, soles: tuple[FootPose, FootPose] | None = None
+    ) -> LocomotionTarget:
+        """Advance to t and return the target.
+
+        Args:
+            com_state: measured CoM [[c], [ċ], [c̈]] (3, 3), xyz columns, in the plan's frame.
+            t: [s], non-decreasing.
+            soles: measured (left, right) sole poses; used at touch-down to re-anchor the plan.
+
+        Returns:
+            The LocomotionTarget at t.
+        """
+        self._advance(t, soles)
+        cfg = self.config
+        if self._profile is None or self._profile.schedule is not self.schedule:
+            self._profile = StepHeightProfile(self.schedule, cfg.active_mpc.com_height)
+        profile = self._profile
+        vref = None if self._command is None else rotation_2d(self._heading(t)) @ self._command[:2]
+        options = {"nominal": self._nominal} if cfg.optimize_footsteps else {}
+        com = self._replanner.step(
+            np.asarray(com_state, dtype=float)[:, :2], t, self.schedule, vref, profile, **options
+        )
+        if com.replanned and len(com.plan.footstep_indices):
+            self._apply_footholds(com.plan, t)
+        index = int(self.schedule.phase_index(t))
+        phase = self.schedule.phases[index]
+        upcoming = self.schedule.phases[min(index + 1, len(self.schedule.phases) - 1)]
+        feet = []
+        for side in (LEFT, RIGHT):
+            pose = phase.feet[side]
+            if pose is None and self._swing is not None:
+                feet.append(self._swing.sample(t))
+            else:
+                feet.append(
+                    FootTrajectoryPoint.still(pose if pose is not None else self._anchor[1 + side])
+                )
+        zc = profile.com_z(t)
+        events, self._events = tuple(self._events), []
+        return LocomotionTarget(
+            t,
+            np.array([*com.position, zc[0]]),
+            np.array([*com.velocity, zc[1]]),
+            np.array([*com.acceleration, zc[2]]),
+            np.array([*com.zmp, zc[0] - cfg.active_mpc.com_height]),
+            (feet[0], feet[1]),
+            phase.contact,
+            float(np.angle(np.exp(1j * feet[0].yaw) + np.exp(1j * feet[1].yaw))),
+            phase.support,
+            events,
+            com,
+            phase.t_end,
+            upcoming.contact,
+        )
+
+    # -- internals -------------------------------------------------------------------------------
+
+    def _heading(self, t: float) -> float:
+        """Mean yaw of the soles on the ground at t [rad]."""
+        yaws = np.array([f.yaw for f in self.schedule.phase_at(t).feet if f is not None])
+        return float(np.angle(np.sum(np.exp(1j * yaws))))
+
+    def _prepare(
+        self, t: float, dry_run: bool = False
+    ) -> tuple[list[Footstep], FootPose, FootPose, int | None, bool]:
+        """Split the steps at t: (kept = lifted off, soles after they land, next swing, standing).
+
+        Standing (no step pending), the schedule is re-anchored at t unless `dry_run`.
+        """
+        steps = self.schedule.steps
+        t0, left, right, _ = self._anchor
+        if steps and self.schedule.step_times(0)[0] <= t:  # step 0 in swing: it is kept
+            kept = [steps[0]]
+            left, right = (steps[0].pose, right) if steps[0].side == LEFT else (left, steps[0].pose)
+            return kept, left, right, 1 - steps[0].side, False
+        if steps:  # in the transfer of step 0
+            return [], left, right, steps[0].side, False
+        if not dry_run:
+            self._anchor = (t, left, right, self.schedule.zmp_reference(t))
+        return [], left, right, None, True
+
+    def _reuse_meta(self, start: int, n: int) -> list[tuple[int, int]]:
+        """Ids for n regenerated steps from position `start`: reuse the replaced steps' ids."""
+        old = [m for m in self._meta[start:] if m[1] < 0]
+        meta = old[:n]
+        for _ in range(n - len(meta)):
+            meta.append((self._next_id, -1))
+            self._next_id += 1
+        return meta
+
+    def _rebuild(
+        self, steps: list[Footstep], meta: list[tuple[int, int]], nominal: np.ndarray | None = None
+    ) -> None:
+        """New schedule from the anchor; `nominal` footholds (n, 2) default to the steps' own."""
+        t0, left, right, zmp = self._anchor
+        fc = self.config.footsteps
+        self.schedule = ContactSchedule.from_footsteps(
+            t0, left, right, steps, fc.foot_rectangle, 0.0, fc.final_transfer_duration, zmp
+        )
+        self._meta = meta
+        self._nominal = (
+            np.array([s.position[:2] for s in steps]).reshape(-1, 2) if nominal is None else nominal
+        )
+
+    def _advance(self, t: float, soles: tuple[FootPose, FootPose] | None) -> None:
+        """Emit lift-off and touch-down events in (last_t, t]; re-anchor after each touch-down."""
+        while self.schedule.steps:
+            lift_off, touch_down = self.schedule.step_times(0)
+            step = self.schedule.steps[0]
+            if self._swing is None and lift_off <= t:
+                start = self.schedule.phases[0].feet[step.side]
+                self._swing = SwingTrajectory.plan(
+                    start, step.pose, lift_off, touch_down, step.swing_height
+                )
+                self._events.append(
+                    FootstepEvent(lift_off, STARTED, *self._meta[0], step.side, step.pose)
+                )
+            if touch_down > t:
+                break
+            self._touch_down(step, touch_down, soles)
+        self._last_t = t
+
+    def _touch_down(
+        self, step: Footstep, t_td: float, soles: tuple[FootPose, FootPose] | None
+    ) -> None:
+        """Complete step 0 at t_td: re-anchor on the landed sole, shift or regenerate the rest."""
+        self._events.append(FootstepEvent(t_td, COMPLETED, *self._meta[0], step.side, step.pose))
+        landed = step.pose if soles is None else soles[step.side]
+        R = rotation_2d(landed.yaw - step.yaw)  # rigid correction planned -> landed (§3.3.1)
+        rest = [
+            replace(
+                s,
+                position=np.r_[
+                    landed.xy + R @ (s.position[:2] - step.position[:2]),
+                    s.position[2] + landed.position[2] - step.position[2],
+                ],
+                yaw=s.yaw + landed.yaw - step.yaw,
+            )
+            for s in self.schedule.steps[1:]
+        ]
+        nominal = landed.xy + (self._nominal[1:] - step.position[:2]) @ R.T
+        _, left, right, _ = self._anchor
+        left, right = (landed, right) if step.side == LEFT else (left, landed)
+        self._anchor = (t_td, left, right, self.schedule.zmp_reference(t_td))
+        self._swing = None
+        meta = self._meta[1:]
+        if self._command is not None and np.any(self._command != 0.0):
+            rest = self._generator.generate(
+                (self._command[0], self._command[1], self._command[2]), 1 - step.side, left, right
+            )
+            self._meta = meta
+            meta = self._reuse_meta(0, len(rest))
+            nominal = None
+        self._rebuild(rest, meta, nominal)
+
+    def _apply_footholds(self, plan: MpcPlan, t: float) -> None:
+        """Write the MPC's optimised footholds (eq. 3.7) into the schedule; retarget the swing."""
+        steps = list(self.schedule.steps)
+        for j, xy in zip(plan.footstep_indices, plan.footsteps, strict=True):
+            steps[j] = replace(steps[j], position=np.r_[xy, steps[j].position[2]])
+        self._rebuild(steps, self._meta, self._nominal)
+        if (
+            self._swing is not None
+            and np.linalg.norm(self._swing.end.xy - steps[0].position[:2])
+            > self.config.retarget_margin
+        ):
+            self._swing = self._swing.retarget(steps[0].pose, t)
+
+
+__all__ = ["FootstepEvent", "LocomotionTarget", "WalkingPatternConfig", "WalkingPatternGenerator"]

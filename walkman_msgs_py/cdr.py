@@ -1,0 +1,179 @@
+"""Records straight from serialized (CDR) messages: 1 kHz inputs without rclpy's Python messages.
+
+Deserializing a sensor_msgs/Imu builds about a dozen Python objects (header, stamp, quaternion,
+vectors, covariance arrays) that `conversions.*_from_ros` then reads once; parsing the CDR bytes
+of a raw subscription gives the same record in ~5-10 instead of ~35-50 us
+(`tests/contract/test_cdr.py` checks each reader against its `conversions` twin on serialized
+messages). The offsets it finds also let a writer refill serialized messages in place. Only little-endian plain CDR (what every DDS on x86/ARM sends) is read;
+anything else raises `ContractError`, never returns a wrong record.
+"""
+
+from __future__ import annotations
+
+import struct
+
+import numpy as np
+
+from walkman_msgs_py.errors import ContractError
+from walkman_msgs_py.records import ImuRecord, JointCommandRecord, JointStateRecord, WrenchRecord
+from walkman_msgs_py.time import NS_PER_S
+
+_U32 = struct.Struct("<I")
+_STAMP = struct.Struct("<iI")
+_CDR_LE = (b"\x00\x01", b"\x00\x03")  # CDR_LE, PL_CDR_LE encapsulation ids
+_ORIGIN = 4  # CDR alignment counts from the end of the 4-byte encapsulation header
+
+
+def _check(data: bytes) -> None:
+    if data[:2] not in _CDR_LE:
+        raise ContractError(f"CDR encapsulation {data[:2].hex()}: expected little-endian plain CDR")
+
+
+def _string_end(data: bytes, o: int) -> int:
+    """Offset after the CDR string at `o` (4-aligned length incl. NUL, then the bytes)."""
+    o += -(o - _ORIGIN) % 4
+    (n,) = _U32.unpack_from(data, o)
+    return o + 4 + n
+
+
+def _doubles(data: bytes, o: int) -> tuple[np.ndarray, int]:
+    """The float64[] sequence at `o` (a copy) and the offset after it."""
+    o += -(o - _ORIGIN) % 4
+    (n,) = _U32.unpack_from(data, o)
+    o += 4
+    if n == 0:  # no padding before an empty sequence's (absent) first element
+        return np.zeros(0), o
+    o += -(o - _ORIGIN) % 8
+    return np.frombuffer(data, "<f8", n, o).copy(), o + 8 * n
+
+
+def stamp_seconds(data: bytes) -> float:
+    """Seconds of the builtin_interfaces/Time that starts a payload (= time.stamp_to_seconds)."""
+    sec, nanosec = _STAMP.unpack_from(data, _ORIGIN)
+    return sec + nanosec / NS_PER_S
+
+
+def _frame_id(data: bytes) -> tuple[str, int]:
+    """The header's frame_id and the offset after the header."""
+    (n,) = _U32.unpack_from(data, _ORIGIN + 8)
+    start = _ORIGIN + 12
+    return data[start:start + n - 1].decode(), start + n
+
+
+def double_block(data: bytes, strings: int = 0) -> int:
+    """Offset of the first float64 after the header and `strings` more strings (8-aligned).
+
+    sensor_msgs/Imu, geometry_msgs/WrenchStamped (strings=0) and nav_msgs/Odometry (strings=1,
+    its child_frame_id) are a header followed by fixed-size float64 fields only.
+    """
+    _, o = _frame_id(data)
+    for _ in range(strings):
+        o = _string_end(data, o)
+    return o + -(o - _ORIGIN) % 8
+
+
+class NamedArraysReader:
+    """A header, a string[] of names, then float64[] sequences: JointState, JointCommand.
+
+    The name block is decoded once and reused while its bytes stay the same.
+    """
+
+    def __init__(self, arrays: int) -> None:
+        """Read `arrays` float64[] sequences after the names."""
+        self._arrays = arrays
+        self._names_bytes = b""
+        self._names: tuple[str, ...] = ()
+
+    def names_end(self, data: bytes) -> int:
+        """Check the encoding, decode the names if new; the offset after the name block."""
+        _check(data)
+        _, o = _frame_id(data)
+        o += -(o - _ORIGIN) % 4
+        end = o + len(self._names_bytes)
+        if not self._names_bytes or data[o:end] != self._names_bytes:
+            (count,) = _U32.unpack_from(data, o)
+            names, end = [], o + 4
+            for _ in range(count):
+                end += -(end - _ORIGIN) % 4
+                (n,) = _U32.unpack_from(data, end)
+                names.append(data[end + 4:end + 3 + n].decode())
+                end += 4 + n
+            self._names_bytes, self._names = data[o:end], tuple(names)
+        return end
+
+    def read(self, data: bytes) -> tuple[float, tuple[str, ...], list[np.ndarray]]:
+        """(stamp [s], names, the arrays (copies)); raises ContractError on a foreign encoding."""
+        o = self.names_end(data)
+        arrays = []
+        for _ in range(self._arrays):
+            a, o = _doubles(data, o)
+            arrays.append(a)
+        return stamp_seconds(data), self._names, arrays
+
+    def offsets(self, data: bytes) -> list[tuple[int, int]]:
+        """(offset of the first element, length) of each array: where a writer refills them."""
+        o, out = self.names_end(data), []
+        for _ in range(self._arrays):
+            o += -(o - _ORIGIN) % 4
+            (n,) = _U32.unpack_from(data, o)
+            o += 4
+            o += -(o - _ORIGIN) % 8 if n else 0
+            out.append((o, n))
+            o += 8 * n
+        return out
+
+
+class JointStateReader(NamedArraysReader):
+    """sensor_msgs/JointState CDR -> JointStateRecord (as `conversions.joint_state_from_ros`)."""
+
+    def __init__(self) -> None:
+        """Position, velocity, effort."""
+        super().__init__(3)
+
+    def __call__(self, data: bytes) -> JointStateRecord:
+        """Read one message (raises ContractError on a foreign encoding)."""
+        t, names, (q, v, tau) = self.read(data)
+        v = v if len(v) else np.zeros_like(q)
+        tau = tau if len(tau) else np.zeros_like(q)
+        return JointStateRecord(t, names, q, v, tau)
+
+
+class JointCommandReader(NamedArraysReader):
+    """walkman_msgs/JointCommand CDR -> JointCommandRecord (as `joint_command_from_ros`)."""
+
+    def __init__(self) -> None:
+        """Position, velocity, effort, kp, kd."""
+        super().__init__(5)
+
+    def __call__(self, data: bytes) -> JointCommandRecord:
+        """Read one message (raises ContractError on a foreign encoding; no validation)."""
+        t, names, arrays = self.read(data)
+        return JointCommandRecord(t, names, *arrays)
+
+
+def stamp_ns(data: bytes) -> int:
+    """Nanoseconds of the builtin_interfaces/Time that starts a payload (a header's, a Clock's)."""
+    sec, nanosec = _STAMP.unpack_from(data, _ORIGIN)
+    return sec * NS_PER_S + nanosec
+
+
+def set_stamp(buffer: bytearray, ns: int) -> None:
+    """Overwrite the leading builtin_interfaces/Time of a serialized message in place."""
+    _STAMP.pack_into(buffer, _ORIGIN, *divmod(ns, NS_PER_S))
+
+
+def imu_from_cdr(data: bytes) -> ImuRecord:
+    """sensor_msgs/Imu CDR -> ImuRecord (as `conversions.imu_from_ros`)."""
+    _check(data)
+    # orientation (4), covariance (9), angular velocity (3), covariance (9), acceleration (3)
+    values = np.frombuffer(data, "<f8", 28, double_block(data))
+    return ImuRecord(stamp_seconds(data), values[0:4].copy(), values[13:16].copy(),
+                     values[25:28].copy())
+
+
+def wrench_from_cdr(data: bytes) -> WrenchRecord:
+    """geometry_msgs/WrenchStamped CDR -> WrenchRecord (as `conversions.wrench_from_ros`)."""
+    _check(data)
+    frame_id, _ = _frame_id(data)
+    values = np.frombuffer(data, "<f8", 6, double_block(data))
+    return WrenchRecord(stamp_seconds(data), frame_id, values[0:3].copy(), values[3:6].copy())

@@ -1,0 +1,49 @@
+"""rclpy QoS profiles of the contract and helpers to publish/subscribe a table row."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from walkman_msgs_py.topics import Qos, Topic, message_class
+
+_PROFILES = {
+    Qos.SENSOR: QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                           durability=DurabilityPolicy.VOLATILE),
+    Qos.COMMAND: QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                            durability=DurabilityPolicy.VOLATILE),
+    Qos.LATCHED: QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                            durability=DurabilityPolicy.TRANSIENT_LOCAL),
+    Qos.EVENTS: QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100, reliability=ReliabilityPolicy.RELIABLE,
+                           durability=DurabilityPolicy.VOLATILE),
+    Qos.CLOCK: QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.VOLATILE),
+}
+
+
+def qos_for(topic: Topic) -> QoSProfile:
+    """The rclpy QoS profile of a contract topic."""
+    return _PROFILES[topic.qos]
+
+
+# Publishers keep a deep history: a reliable writer drops a sample a slow reader (the recorder, starved
+# of CPU for a moment) has not acknowledged once its history is full. At 1000 the recorder stopped
+# for 3 s (SIGSTOP) in a lockstep run lost ~500 ticks of every topic; 5000 ticks = 5 s at 1 kHz.
+PUBLISHER_DEPTH = 5000
+
+
+def make_publisher(node: Node, topic: Topic) -> Any:
+    """Create a publisher for a contract topic with its type and QoS (history deepened, see above)."""
+    qos = qos_for(topic)
+    if qos.durability == DurabilityPolicy.VOLATILE:
+        qos = QoSProfile(history=qos.history, depth=max(qos.depth, PUBLISHER_DEPTH),
+                         reliability=qos.reliability, durability=qos.durability)
+    return node.create_publisher(message_class(topic.type), topic.name, qos)
+
+
+def make_subscription(node: Node, topic: Topic, callback: Callable[[Any], None], raw: bool = False) -> Any:
+    """Create a subscription for a contract topic with its type and QoS (raw=True: bytes callback)."""
+    return node.create_subscription(message_class(topic.type), topic.name, callback, qos_for(topic), raw=raw)

@@ -1,0 +1,498 @@
+"""A second simulated robot, without MuJoCo: Pinocchio rigid-body dynamics with penalty contacts.
+
+It exists to prove the driver contract (`docs/driver.md`) is not MuJoCo-shaped: the same
+`reset` / `step(cmd) -> SensorReadings` / `close` interface as `simulator.MujocoSimulator`, the same
+`SimConfig`, the same readings (encoders, IMU, foot F/T, optional ground truth).
+
+Model. Floating-base dynamics from Pinocchio (``computeAllTerms``: M(q), h(q, v), Jacobians),
+
+    M(q) v̇ = S^T τ(q, v) − h(q, v) + Σ_c J_c(q)^T f_c(q, v) + J_d^T w_d,
+
+with the joint law of App. A, τ = clip(τ_ref + K_p (q_ref − q) + K_d (q̇_ref − q̇), ±τ_max), the
+description's viscous joint damping and a penalty spring at each joint limit. Contact: the four
+corners of each sole rectangle (`walkman_description.sole_rectangle`), and spheres at the knees
+and the pelvis (so a robot collapsing in damping mode lands on them), against the ground height
+(the floor z = 0 and the tops of terrain boxes); below it a point gets a spring-damper normal
+force f_n = max(0, k_n d − c_n ḋ) and a tangential spring-damper anchored where it touched down,
+clamped to the Coulomb cone |f_t| ≤ μ f_n (the anchor slides with the corner when it slips).
+
+Integration: linearly implicit Euler at ``physics_rate`` (MuJoCo's ``implicitfast`` idea). The
+stiff, light parts (a 600 N m/rad, 20 N m s/rad PD on a foot of 0.02 kg m², 2·10⁵ N/m contact
+springs) make explicit Euler diverge at 1 kHz, so the velocity update solves
+
+    (M + Δt D + Δt² K) Δv = Δt (F(q, v) − Δt K v),   v⁺ = v + Δv,   q⁺ = q ⊕ Δt v⁺,
+
+where F is the right-hand side above and D = −∂F/∂v, K = −∂F/∂q collect the joint gains, joint
+damping and the contact springs (K, D ≥ 0: the matrix is SPD). The measured joint torques and
+foot wrenches are the effective ones of that update (explicit value + its linear correction).
+
+Readings follow `sensors.py`'s conventions: F/T = wrench of the ground on the foot at the sensor
+origin, in the sensor frame; IMU = orientation of `imu_link` in world (xyzw), angular velocity and
+specific force in `imu_link`. Not supported: slopes (ConfigError), box side walls (boxes are
+height steps), self-collision. Disturbances act at the CoM of the named body's Pinocchio joint.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+import walkman_description
+import walkman_description.params
+from walkman_locomotion.exceptions import ConfigError
+from walkman_msgs_py import frames
+from walkman_msgs_py.errors import ContractError
+from walkman_msgs_py.records import (
+    LEFT,
+    RIGHT,
+    GroundTruthRecord,
+    ImuRecord,
+    JointCommandRecord,
+    JointStateRecord,
+    SensorReadings,
+    WrenchRecord,
+)
+from walkman_msgs_py.validation import reorder
+from walkman_sim_bridge.config import SimConfig
+from walkman_sim_bridge.perturbations import Disturbance
+from walkman_sim_bridge.terrain import Box, Flat
+
+LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+GRAVITY = np.array([0.0, 0.0, -9.81])  # [m/s^2], world
+
+
+@dataclass(frozen=True)
+class ContactConfig:
+    """Penalty contact and joint-limit parameters (per sole corner).
+
+    Attributes:
+        stiffness: normal spring [N/m].  damping: normal damper [N s/m].
+        tangential_stiffness: stick spring [N/m].  tangential_damping: [N s/m].
+        limit_stiffness: joint-limit spring [N m/rad].  limit_damping: [N m s/rad].
+    """
+
+    stiffness: float = 2.0e5  # [N/m]
+    damping: float = 2.0e3  # [N s/m]
+    tangential_stiffness: float = 2.0e5  # [N/m]
+    tangential_damping: float = 2.0e3  # [N s/m]
+    limit_stiffness: float = 1.0e4  # [N m/rad]
+    limit_damping: float = 50.0  # [N m s/rad]
+
+    def __post_init__(self) -> None:  # noqa: D105
+        for name, value in vars(self).items():
+            if not (np.isfinite(value) and value >= 0.0):
+                raise ConfigError(f"contact.{name} = {value}, expected a finite number >= 0")
+
+
+def _skew(r: np.ndarray) -> np.ndarray:
+    return np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
+
+
+BODY_POINTS = (("LKneeSag", 0.06), ("RKneeSag", 0.06), (frames.BASE, 0.12))
+"""Frames that touch the ground as spheres (name, radius [m]) when the robot goes down."""
+
+
+@dataclass(frozen=True)
+class ContactPoints:
+    """Points rigidly attached to a frame that push on the ground.
+
+    Attributes:
+        frame: Pinocchio frame id.
+        offsets: (k, 3) point positions in the frame [m].
+        radius: contact when the point is closer than this to the ground [m] (0: the point itself).
+    """
+
+    frame: int
+    offsets: np.ndarray
+    radius: float
+
+
+def _skew_stack(r: np.ndarray) -> np.ndarray:
+    """(k, 3) -> (k, 3, 3) cross-product matrices."""
+    s = np.zeros((len(r), 3, 3))
+    s[:, 0, 1], s[:, 0, 2], s[:, 1, 2] = -r[:, 2], r[:, 1], -r[:, 0]
+    s[:, 1, 0], s[:, 2, 0], s[:, 2, 1] = r[:, 2], -r[:, 1], r[:, 0]
+    return s
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross product of (k, 3) arrays (np.cross is slow on small arrays)."""
+    return np.column_stack(
+        [
+            a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1],
+            a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
+            a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0],
+        ]
+    )
+
+
+def _ground_boxes(terrain: tuple) -> list[tuple[np.ndarray, np.ndarray, float]]:
+    """(centre (3,), half sizes (3,), yaw) of the terrain boxes; ConfigError for the rest."""
+    boxes = []
+    for element in terrain:
+        if isinstance(element, Flat):
+            continue
+        if isinstance(element, Box):
+            boxes.append(
+                (
+                    np.asarray(element.position, float),
+                    0.5 * np.asarray(element.size, float),
+                    float(element.yaw),
+                )
+            )
+            continue
+        raise ConfigError(
+            f"terrain {element!r}: the rigid-body driver supports flat ground and boxes only"
+        )
+    return boxes
+
+
+class RigidBodySimulator:
+    """WALK-MAN as a Pinocchio rigid-body system on penalty contacts (see the module docstring).
+
+    Attributes:
+        config: the simulation configuration (the MuJoCo simulator's `SimConfig`).
+        contact: contact parameters.
+        model: the Pinocchio free-flyer model.
+        joint_names: joint order of every array (= walkman_description.joint_names).
+        effort_limit: (n,) torque limits [N m].
+        hold_command: the stiff standing PD used to settle at reset.
+        q, v: Pinocchio configuration (nq,) and velocity (nv,) (base twist in base_link).
+    """
+
+    config: SimConfig
+    contact: ContactConfig
+    model: pin.Model
+    joint_names: tuple[str, ...]
+    effort_limit: np.ndarray
+    hold_command: JointCommandRecord
+    q: np.ndarray
+    v: np.ndarray
+
+    def __init__(self, config: SimConfig, contact: ContactConfig | None = None) -> None:
+        """Build the model of `config.variant` (call `reset` before `step`)."""
+        model = walkman_description.load_pinocchio(config.variant, config.foot_size)
+        names = tuple(walkman_description.joint_names(config.variant))
+        if tuple(model.names[2:]) != names:
+            raise ContractError(
+                f"Pinocchio joint order {tuple(model.names[2:])} != description {names}"
+            )
+        limits = walkman_description.joint_limits(config.variant)
+        model.armature[6:] = walkman_description.ARMATURE  # as in the MJCF
+        frame = {
+            name: model.getFrameId(name) for name in (*frames.SOLES, *frames.FT_FRAMES, frames.IMU)
+        }
+        # contact point sets: the sole corners (measured by the F/T sensors), then the knees and
+        # the pelvis, so that a robot collapsing in damping mode lands instead of sinking
+        points = []
+        for side in ("left", "right"):
+            x0, x1, y0, y1 = walkman_description.sole_rectangle(side, config.foot_size)
+            corners = np.array([[x0, y0, 0.0], [x1, y0, 0.0], [x1, y1, 0.0], [x0, y1, 0.0]])
+            points.append(ContactPoints(frame[frames.SOLES[len(points)]], corners, 0.0))
+        for name, radius in BODY_POINTS:
+            if model.existFrame(name):
+                points.append(ContactPoints(model.getFrameId(name), np.zeros((1, 3)), radius))
+        n = len(names)
+        self._data = model.createData()
+        self._kin = model.createData()
+        self._n, self._nv = n, model.nv
+        self._dt = 1.0 / config.physics_rate
+        self._substeps = config.substeps
+        self._points = points
+        self._frame = frame
+        self._boxes = _ground_boxes(config.terrain)
+        self._lower, self._upper = np.array(limits.lower), np.array(limits.upper)
+        self._joint_damping = np.array(limits.damping)
+        self._joint_diag = np.arange(6, model.nv)
+        self._windows = [self._push_window(model, d, self._dt) for d in config.disturbances]
+        self._anchor = [np.full((len(s.offsets), 2), np.nan) for s in points]
+        self._cmd = np.zeros((5, n))  # q_ref, v_ref, tau_ref, kp, kd (driver order)
+        self._reorder_cache: dict[tuple[str, ...], np.ndarray] = {}
+        self._tau, self._ft, self._a = np.zeros(n), np.zeros((2, 6)), np.zeros(model.nv)
+        self._rng = np.random.default_rng(config.seed)
+        self._tick = 0
+        self._physics_step = 0
+        self.config = config
+        self.contact = contact or ContactConfig()
+        self.model = model
+        self.joint_names = names
+        self.effort_limit = np.array(limits.effort, dtype=float)
+        self.hold_command = JointCommandRecord.damping(0.0, names, 0.0)
+        self.q = pin.neutral(model)
+        self.v = np.zeros(model.nv)
+
+    @staticmethod
+    def _push_window(
+        model: pin.Model, dist: Disturbance, dt: float
+    ) -> tuple[int, int, int, np.ndarray, np.ndarray]:
+        """(start step, end step (excl.), joint id, CoM lever (3,) in the joint frame, wrench (6,)).
+
+        Steps are quantized like `perturbations.DisturbanceSchedule`'s.
+        """
+        name = frames.BASE if dist.body == walkman_description.params.PELVIS else dist.body
+        if not model.existFrame(name):
+            raise ConfigError(
+                f"disturbance body {dist.body!r} unknown; frames: {[f.name for f in model.frames]}"
+            )
+        joint = int(model.frames[model.getFrameId(name)].parentJoint)
+        start = int(round(dist.t / dt))
+        end = start + max(1, int(round(dist.duration / dt)))
+        wrench = np.concatenate([np.asarray(dist.force, float), np.asarray(dist.torque, float)])
+        return start, end, joint, np.array(model.inertias[joint].lever), wrench
+
+    # --- public API ----------------------------------------------------------------------------
+
+    @property
+    def time(self) -> float:
+        """Simulation time since reset [s]."""
+        return self._tick / self.config.control_rate
+
+    @property
+    def tick(self) -> int:
+        """Control ticks since reset."""
+        return self._tick
+
+    def reset(self, q_joints: np.ndarray | None = None) -> SensorReadings:
+        """Stand on the ground, settle under `hold_command`, restart the clock at t = 0.
+
+        The lowest sole corner is put on the highest ground under the soles, the contact springs
+        preloaded with the weight.
+
+        Args:
+            q_joints: (n,) initial joint angles [rad]; default: the standing posture.
+        """
+        cfg = self.config
+        q, _ = walkman_description.standing_configuration(cfg.variant, cfg.foot_size)
+        q0 = q[7:].copy() if q_joints is None else np.asarray(q_joints, dtype=float)
+        if q0.shape != (self._n,) or not np.all(np.isfinite(q0)):
+            raise ContractError(
+                f"q_joints has shape {q0.shape} or non-finite values, expected ({self._n},)"
+            )
+        q[7:] = q0
+        pin.framesForwardKinematics(self.model, self._data, q)
+        corners = np.vstack(
+            [
+                s.offsets @ self._data.oMf[s.frame].rotation.T + self._data.oMf[s.frame].translation
+                for s in self._points[:2]
+            ]
+        )
+        clearance = float(np.min(corners[:, 2] - self._ground_height(corners).max()))
+        weight = -GRAVITY[2] * sum(inertia.mass for inertia in self.model.inertias)
+        q[2] -= clearance + weight / (8.0 * self.contact.stiffness)  # static spring deflection
+        self.q, self.v = q, np.zeros(self._nv)
+        for anchor in self._anchor:
+            anchor[:] = np.nan
+        hold = JointCommandRecord(
+            0.0,
+            self.joint_names,
+            q0.copy(),
+            np.zeros(self._n),
+            np.zeros(self._n),
+            np.full(self._n, cfg.settle_kp),
+            np.full(self._n, cfg.settle_kd),
+        )
+        self._set_command(hold)
+        self._physics_step = (
+            -int(round(cfg.settle_time * cfg.physics_rate)) - 1
+        )  # no pushes while settling
+        for _ in range(-self._physics_step):
+            self._physics()
+            self._physics_step += 1
+        self._tick = 0
+        self._physics_step = 0
+        self._rng = np.random.default_rng(cfg.seed)
+        self.hold_command = hold
+        return self._readings()
+
+    def step(self, cmd: JointCommandRecord | None) -> SensorReadings:
+        """Advance one control period under `cmd` (None: keep the last command).
+
+        Raises:
+            ContractError: the command misses joints or has mis-sized arrays.
+        """
+        if cmd is not None:
+            self._set_command(cmd)
+        for _ in range(self._substeps):
+            self._physics()
+            self._physics_step += 1
+        self._tick += 1
+        return self._readings()
+
+    def close(self) -> None:
+        """Release the model data (the object is unusable afterwards)."""
+        self.__dict__.pop("_data", None)
+        self.__dict__.pop("_kin", None)
+
+    # --- internals -----------------------------------------------------------------------------
+
+    def _set_command(self, cmd: JointCommandRecord) -> None:
+        arrays = (cmd.q_ref, cmd.v_ref, cmd.tau_ref, cmd.kp, cmd.kd)
+        if cmd.names != self.joint_names:
+            idx = self._reorder_cache.get(cmd.names)
+            if idx is None:
+                idx = reorder(cmd.names, self.joint_names)
+                self._reorder_cache[cmd.names] = idx
+            arrays = tuple(np.asarray(a)[idx] for a in arrays)
+        if not all(np.shape(a) == (self._n,) for a in arrays):
+            raise ContractError(f"joint command arrays must have shape ({self._n},)")
+        self._cmd[:] = np.vstack(arrays)
+
+    def _ground_height(self, p: np.ndarray) -> np.ndarray:
+        """Ground height [m] under each point of p (k, 3): the floor, or the top of a box."""
+        h = np.zeros(len(p))
+        for centre, half, yaw in self._boxes:
+            c, s = np.cos(yaw), np.sin(yaw)
+            dx, dy = p[:, 0] - centre[0], p[:, 1] - centre[1]
+            inside = (np.abs(c * dx + s * dy) <= half[0]) & (np.abs(-s * dx + c * dy) <= half[1])
+            h = np.where(inside, np.maximum(h, centre[2] + half[2]), h)
+        return h
+
+    def _point_contacts(self, index: int, v: np.ndarray) -> tuple | None:
+        """Penalty forces of one contact point set that push (module docstring), or None.
+
+        Returns:
+            (J (k, 3, nv) point Jacobians, f (k, 3) forces [N] in world, k_c (k, 3) stiffness,
+            d_c (k, 3) damping per axis, p (k, 3) point positions, vel (k, 3) point velocities).
+        """
+        cc, model, data = self.contact, self.model, self._data
+        points, anchor = self._points[index], self._anchor[index]
+        T = data.oMf[points.frame]
+        r = points.offsets @ T.rotation.T  # (k, 3) offsets, world axes
+        p = T.translation + r
+        depth = self._ground_height(p) + points.radius - p[:, 2]
+        touching = depth > 0.0
+        anchor[~touching] = np.nan
+        if not touching.any():
+            return None
+        J6 = pin.getFrameJacobian(model, data, points.frame, LWA)
+        idx = np.flatnonzero(touching)
+        J = J6[:3][None] - np.einsum("kij,jn->kin", _skew_stack(r[idx]), J6[3:])
+        vel = J @ v
+        fn = cc.stiffness * depth[idx] - cc.damping * vel[:, 2]
+        pushing = fn > 0.0
+        anchor[idx[~pushing]] = np.nan
+        if not pushing.any():
+            return None
+        idx, J, vel, fn, p = idx[pushing], J[pushing], vel[pushing], fn[pushing], p[idx[pushing]]
+        fresh = np.isnan(anchor[idx, 0])
+        anchor[idx[fresh]] = p[fresh, :2]
+        ft = (
+            -cc.tangential_stiffness * (p[:, :2] - anchor[idx]) - cc.tangential_damping * vel[:, :2]
+        )
+        limit = self.config.friction * fn
+        norm = np.hypot(ft[:, 0], ft[:, 1])
+        slip = norm > limit
+        if slip.any():  # Coulomb: the force is clamped, the anchor follows, no tangential stiffness
+            ft[slip] *= (limit[slip] / norm[slip])[:, None]
+            anchor[idx[slip]] = p[slip, :2] + ft[slip] / cc.tangential_stiffness
+        stick = np.where(slip, 0.0, 1.0)[:, None]
+        k_c = np.empty((len(idx), 3))
+        d_c = np.empty((len(idx), 3))
+        k_c[:, :2], k_c[:, 2] = cc.tangential_stiffness * stick, cc.stiffness
+        d_c[:, :2], d_c[:, 2] = cc.tangential_damping * stick, cc.damping
+        f = np.empty((len(idx), 3))
+        f[:, :2], f[:, 2] = ft, fn
+        return J, f, k_c, d_c, p, vel
+
+    def _physics(self) -> None:
+        """One linearly implicit Euler step (see the module docstring)."""
+        model, data, cc, dt = self.model, self._data, self.contact, self._dt
+        q, v = self.q, self.v
+        pin.computeAllTerms(model, data, q, v)
+        pin.updateFramePlacements(model, data)
+        # F: forces at (q, v); A = M + dt D + dt^2 K; Kv = K v (K, D: -dF/dq, -dF/dv)
+        F = -data.nle
+        A = data.M.copy()  # computeAllTerms fills both triangles
+        Kv = np.zeros(self._nv)
+        # joint law (App. A), viscous joint damping, joint-limit springs
+        qj, vj = q[7:], v[6:]
+        q_ref, v_ref, tau_ref, kp, kd = self._cmd
+        tau = tau_ref + kp * (q_ref - qj) + kd * (v_ref - vj)
+        free = np.abs(tau) < self.effort_limit  # a saturated joint has a constant torque
+        tau = np.clip(tau, -self.effort_limit, self.effort_limit)
+        k_j = np.where(free, kp, 0.0)
+        d_j = np.where(free, kd, 0.0) + self._joint_damping
+        over = np.maximum(qj - self._upper, 0.0) - np.maximum(self._lower - qj, 0.0)
+        tau_total = tau - self._joint_damping * vj
+        if over.any():
+            at_limit = over != 0.0
+            tau_total += -cc.limit_stiffness * over - np.where(at_limit, cc.limit_damping * vj, 0.0)
+            k_j = k_j + np.where(at_limit, cc.limit_stiffness, 0.0)
+            d_j = d_j + np.where(at_limit, cc.limit_damping, 0.0)
+        F[6:] += tau_total
+        diag = self._joint_diag
+        A[diag, diag] += dt * d_j + dt * dt * k_j
+        Kv[6:] += k_j * vj
+        # penalty contacts: sole corners (sets 0, 1 = left, right), knees, pelvis
+        contacts = []
+        for side in range(len(self._points)):
+            c = self._point_contacts(side, v)
+            if c is None:
+                continue
+            J, f, k_c, d_c, p, vel = c
+            F += np.einsum("kin,ki->n", J, f)
+            A += np.einsum("kin,ki,kim->nm", J, dt * d_c + dt * dt * k_c, J)
+            Kv += np.einsum("kin,ki->n", J, k_c * vel)
+            contacts.append((side, c))
+        # pushes, at the CoM of the body's joint
+        for start, end, joint, lever, wrench in self._windows:
+            if start <= self._physics_step < end:
+                Jj = pin.getJointJacobian(model, data, joint, LWA)
+                r = data.oMi[joint].rotation @ lever
+                F += (Jj[:3] - _skew(r) @ Jj[3:]).T @ wrench[:3] + Jj[3:].T @ wrench[3:]
+        dv = np.linalg.solve(A, dt * F - dt * dt * Kv)
+        v_new = v + dv
+        # effective joint torques and contact wrenches of the update (explicit + linear correction)
+        self._tau = tau - np.where(free, kp * dt * v_new[6:] + kd * dv[6:], 0.0)
+        self._ft[:] = 0.0
+        for side, (J, f, k_c, d_c, p, _) in contacts:
+            if side > RIGHT:
+                continue  # not a foot: no sensor
+            f_eff = f - k_c * (dt * (J @ v_new)) - d_c * (J @ dv)
+            f_eff[:, 2] = np.maximum(f_eff[:, 2], 0.0)
+            origin = data.oMf[self._frame[frames.FT_FRAMES[side]]]
+            R = origin.rotation
+            self._ft[side, :3] = R.T @ f_eff.sum(axis=0)
+            self._ft[side, 3:] = R.T @ _cross(p - origin.translation, f_eff).sum(axis=0)
+        self.q = pin.integrate(model, q, v_new * dt)
+        self.v = v_new
+        self._a = dv / dt
+
+    def _readings(self) -> SensorReadings:
+        model, kin, t, noise = self.model, self._kin, self.time, self.config.noise
+        pin.forwardKinematics(model, kin, self.q, self.v, self._a)
+        pin.updateFramePlacements(model, kin)
+        imu = self._frame[frames.IMU]
+        R = kin.oMf[imu].rotation
+        quat = pin.Quaternion(R).coeffs().copy()  # xyzw
+        gyro = pin.getFrameVelocity(model, kin, imu, pin.LOCAL).angular.copy()
+        accel = pin.getFrameClassicalAcceleration(model, kin, imu, pin.LOCAL).linear - R.T @ GRAVITY
+        q, v, tau, ft = self.q[7:].copy(), self.v[6:].copy(), self._tau.copy(), self._ft.copy()
+        if noise.any:
+            rng = self._rng
+            q += rng.normal(0.0, noise.q, self._n) if noise.q else 0.0
+            v += rng.normal(0.0, noise.v, self._n) if noise.v else 0.0
+            tau += rng.normal(0.0, noise.tau, self._n) if noise.tau else 0.0
+            gyro += rng.normal(0.0, noise.gyro, 3) if noise.gyro else 0.0
+            accel += rng.normal(0.0, noise.accel, 3) if noise.accel else 0.0
+            ft[:, :3] += rng.normal(0.0, noise.force, (2, 3)) if noise.force else 0.0
+            ft[:, 3:] += rng.normal(0.0, noise.torque, (2, 3)) if noise.torque else 0.0
+        truth = None
+        if self.config.publish_ground_truth:
+            # Pinocchio's free-flyer velocity is already in base_link (the Odometry convention).
+            truth = GroundTruthRecord(
+                t, self.q[:3].copy(), self.q[3:7].copy(), self.v[:3].copy(), self.v[3:6].copy()
+            )
+        return SensorReadings(
+            t=t,
+            joints=JointStateRecord(t, self.joint_names, q, v, tau),
+            imu=ImuRecord(t, quat, gyro, accel),
+            ft_left=WrenchRecord(t, frames.LEFT_FT, ft[LEFT, :3], ft[LEFT, 3:]),
+            ft_right=WrenchRecord(t, frames.RIGHT_FT, ft[RIGHT, :3], ft[RIGHT, 3:]),
+            ground_truth=truth,
+        )
+
+
+__all__ = ["ContactConfig", "RigidBodySimulator"]
