@@ -165,10 +165,10 @@ def hold(driver: tuple[DriverProcess, Probe], driver_options: DriverOptions) -> 
                 + process.output()[-2000:]
             )
         before = damping_lines(process)
-        probe.forget()
-        process.restart()
-        if not probe.wait_for("/joint_states", driver_options.startup_timeout, process.alive):
-            pytest.fail(f"no /joint_states after a restart:\n{process.output()[-3000:]}")
+        process.restart(between=probe.forget)
+        for name in ("/joint_states", *FT_TOPICS):
+            if not probe.wait_for(name, driver_options.startup_timeout, process.alive):
+                pytest.fail(f"no {name} after a restart:\n{process.output()[-3000:]}")
     raise AssertionError("unreachable")
 
 

@@ -75,9 +75,14 @@ class DriverProcess:
             preexec_fn=set_parent_death_signal,  # a dying pytest takes the driver with it
         )
 
-    def restart(self) -> None:
-        """Stop the driver and start it again, same command (its log goes on in the same file)."""
+    def restart(self, between: Callable[[], None] = lambda: None) -> None:
+        """Stop the driver, call `between`, start it again (same command, same log file).
+
+        `between` runs once the old process is gone: a probe forgetting it there cannot take a
+        message still in flight from the old driver for the new one's.
+        """
         self.stop()
+        between()
         self._log = self.log_path.open("ab")
         self.proc = self._start()
 
