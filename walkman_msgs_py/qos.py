@@ -35,13 +35,18 @@ def qos_for(topic: Topic) -> QoSProfile:
 PUBLISHER_DEPTH = 5000
 
 
-def make_publisher(node: Node, topic: Topic) -> Any:
-    """Create a publisher for a contract topic with its type and QoS (history deepened, see above)."""
+def publisher_qos_for(topic: Topic) -> QoSProfile:
+    """A writer's QoS of a contract topic: the topic's, history deepened when volatile (see above)."""
     qos = qos_for(topic)
     if qos.durability == DurabilityPolicy.VOLATILE:
         qos = QoSProfile(history=qos.history, depth=max(qos.depth, PUBLISHER_DEPTH),
                          reliability=qos.reliability, durability=qos.durability)
-    return node.create_publisher(message_class(topic.type), topic.name, qos)
+    return qos
+
+
+def make_publisher(node: Node, topic: Topic) -> Any:
+    """Create a publisher for a contract topic with its type and writer QoS (`publisher_qos_for`)."""
+    return node.create_publisher(message_class(topic.type), topic.name, publisher_qos_for(topic))
 
 
 def make_subscription(node: Node, topic: Topic, callback: Callable[[Any], None], raw: bool = False) -> Any:

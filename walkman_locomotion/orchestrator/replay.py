@@ -200,10 +200,11 @@ def _default_qos() -> Any:
 
 
 def qos_for_topic(name: str) -> Any:
-    """QoS of a topic: the topic table's when known, else reliable, keep last 10, volatile."""
-    from walkman_msgs_py.qos import qos_for
+    """Writer QoS of a topic: the graph's own writers' when known (a deep history, so a lagging
+    recorder misses nothing, e.g. of /clock's keep-last-1), else reliable, keep last 10, volatile."""
+    from walkman_msgs_py.qos import publisher_qos_for
 
-    return qos_for(contract.TOPICS[name]) if name in contract.TOPICS else _default_qos()
+    return publisher_qos_for(contract.TOPICS[name]) if name in contract.TOPICS else _default_qos()
 
 
 def _is_latched(name: str) -> bool:
