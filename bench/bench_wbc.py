@@ -39,7 +39,8 @@ def run_variant(
 
     The dynamics part is the estimator, the targets and Pinocchio's `computeAllTerms`; assembly
     fills the QP's matrices (tasks, dynamics and contact rows); solve is proxsuite's update +
-    warm-started solve; the rest is the App. A command and the diagnostics record.
+    warm-started solve; the rest is the App. A command. The diagnostics and the estimate
+    (`report`, made after the command is out) are timed apart.
     """
     from walkman_locomotion.control.wbc_config import WbcConfig
     from walkman_locomotion.control.whole_body_controller import WholeBodyController
@@ -61,6 +62,7 @@ def run_variant(
     omega, amplitude, t0 = 2 * np.pi * 0.5, 0.05, readings.t
     wall: list[float] = []
     cpu: list[float] = []
+    report: list[float] = []  # diagnostics + estimate, after the command (off its critical path)
     parts: dict[str, list[float]] = {"dynamics": [], "assembly": [], "solve": []}
     problems: list[dict[str, np.ndarray]] = []
     failures = 0
@@ -82,11 +84,14 @@ def run_variant(
         )
         log.append((readings, reference))
         c0, w0 = time.thread_time(), time.perf_counter()
-        command, diagnostics, _ = wbc.step(readings, reference)
+        command = wbc.command(readings, reference)
         w1, c1 = time.perf_counter(), time.thread_time()
+        diagnostics, _ = wbc.report()
+        w2 = time.perf_counter()
         if k >= warmup * 1000:
             wall.append(w1 - w0)
             cpu.append(c1 - c0)
+            report.append(w2 - w1)
             parts["dynamics"].append(diagnostics.dynamics_time)
             parts["assembly"].append(diagnostics.assembly_time)
             parts["solve"].append(diagnostics.solve_time)
@@ -99,11 +104,12 @@ def run_variant(
         f"{len(wall)} ticks, {failures} failed"
     )
     rest = np.asarray(wall) - sum(np.asarray(samples) for samples in parts.values())
-    print(f"  tick (wall)              median / p99 [us]: {stats(wall)}")
-    print(f"  tick (thread CPU time)   median / p99 [us]: {stats(cpu)}")
+    print(f"  tick, state in -> command out (wall)  median / p99 [us]: {stats(wall)}")
+    print(f"  tick (thread CPU time)                median / p99 [us]: {stats(cpu)}")
     for name, samples in parts.items():
-        print(f"    {name:<22} median / p99 [us]: {stats(samples)}")
-    print(f"    {'command + diagnostics':<22} median / p99 [us]: {stats(list(rest))}")
+        print(f"    {name:<35} median / p99 [us]: {stats(samples)}")
+    print(f"    {'App. A command':<35} median / p99 [us]: {stats(list(rest))}")
+    print(f"  then diagnostics + estimate (report)  median / p99 [us]: {stats(report)}")
     # the same ticks again, back to back (no simulator in between: warm caches), `repeat` times:
     # the other processes of a loaded machine inflate some runs, the best one is the code's figure
     best: list[float] | None = None
@@ -112,9 +118,10 @@ def run_variant(
         hot: list[float] = []
         for k, (r, ref) in enumerate(log):
             c0 = time.thread_time()
-            replay.step(r, ref)  # type: ignore[arg-type]
+            replay.command(r, ref)  # type: ignore[arg-type]
             if k >= n_settle + warmup * 1000:
                 hot.append(time.thread_time() - c0)
+            replay.report()
         if best is None or np.median(hot) < np.median(best):
             best = hot
     assert best is not None

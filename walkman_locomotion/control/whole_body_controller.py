@@ -1,6 +1,7 @@
 """The whole-body torque controller of the thesis (§5.3 + App. A): estimator -> QP -> joint command.
 
-One tick, `WholeBodyController.step(readings, reference)`:
+One tick, `WholeBodyController.command(readings, reference)` (then `report()`: diagnostics and
+estimate, off the command's critical path; `step` does both):
 
 1. `BaseStateEstimator`: floating base from IMU + leg odometry, contacts from F/T (odom).
 2. `RobotModel.update` at the estimate, then `WbcQP.solve` for [q_ddot, lambda] and tau (5.5-5.19).
@@ -109,6 +110,7 @@ class WholeBodyController:
         self._last_targets: WbcTargets | None = None  # of _last_reference
         self._last_log = -math.inf  # [s] rate limit of the failure log
         self._suppressed = 0
+        self._pending: tuple | None = None  # what `report` needs of the last `command`
 
     # -- targets ----------------------------------------------------------------------------------
 
@@ -129,15 +131,26 @@ class WholeBodyController:
     def step(
         self, readings: SensorReadings, reference: LocomotionReferenceRecord | None = None
     ) -> tuple[JointCommandRecord, WbcDiagnosticsRecord, EstimatedStateRecord]:
-        """One control tick.
+        """One control tick: `command`, then `report`.
+
+        Returns:
+            (joint command stamped t, diagnostics, estimated state).
+        """
+        command = self.command(readings, reference)
+        return (command, *self.report())
+
+    def command(
+        self, readings: SensorReadings, reference: LocomotionReferenceRecord | None = None
+    ) -> JointCommandRecord:
+        """The tick's command (state in -> command out); its diagnostics come from `report`.
 
         Args:
             readings: the robot's sensors at stamp t.
             reference: the planners' latest reference (odom), or None to hold the initial stance.
 
         Returns:
-            (joint command stamped t, diagnostics, estimated state). Never raises a WalkmanError:
-            failures give a safe command and a diagnostics status.
+            The joint command stamped t. Never raises a WalkmanError: failures give a safe
+            command (and a diagnostics status).
         """
         t0 = time.perf_counter()
         try:
@@ -169,8 +182,7 @@ class WholeBodyController:
             self._last_targets = targets
         if targets is None:
             targets = self.stance.at(readings.t)
-        robot = self.robot
-        robot.update(state.q, state.v)
+        self.robot.update(state.q, state.v)
         t1 = time.perf_counter()
         try:
             sol = self.qp.solve(state.q, state.v, targets)
@@ -181,7 +193,26 @@ class WholeBodyController:
         self._failures = 0
         self.last_solution = sol
         cmd = self.joint.command(readings.t, state.q[7:], state.v[6:], sol.a[6:], sol.tau)
-        oMf = robot.data.oMf  # noqa: N806
+        status, message = (
+            (OK, "") if reference is not None else (NO_REFERENCE, "holding the initial stance")
+        )
+        if rejected:
+            status, message = INPUT_REJECTED, "non-finite reference dropped"
+        self._pending = (readings.t, state, targets, sol, status, message, t1 - t0)
+        return cmd
+
+    def report(self) -> tuple[WbcDiagnosticsRecord, EstimatedStateRecord]:
+        """Diagnostics and estimated state of the last `command` (kept off its critical path).
+
+        Measured and desired (QP) CoP per sole and ZMP, world axes (contact_geometry).
+        """
+        pending = self._pending
+        if pending is None:
+            raise RuntimeError("report() before any command()")
+        if isinstance(pending[0], WbcDiagnosticsRecord):  # a fallback tick: made by _fallback
+            return pending  # type: ignore[return-value]
+        t, state, targets, sol, status, message, dynamics_time = pending
+        oMf = self.robot.data.oMf  # noqa: N806 - valid until the next command()
         T_l, T_r = oMf[self.qp.sole_ids[0]], oMf[self.qp.sole_ids[1]]  # noqa: N806
         origins = (T_l.translation, T_r.translation)
         w_meas, w_qp = state.wrenches, sol.wrenches
@@ -190,16 +221,11 @@ class WholeBodyController:
             np.concatenate((w_meas[0], w_qp[0])).reshape(4, 3).dot(T_l.rotation.T),
             np.concatenate((w_meas[1], w_qp[1])).reshape(4, 3).dot(T_r.rotation.T),
         )
-        status, message = (
-            (OK, "") if reference is not None else (NO_REFERENCE, "holding the initial stance")
-        )
-        if rejected:
-            status, message = INPUT_REJECTED, "non-finite reference dropped"
         diag = WbcDiagnosticsRecord(
-            t=readings.t,
+            t=t,
             status=status,
             message=message,
-            dynamics_time=t1 - t0,
+            dynamics_time=dynamics_time,
             assembly_time=sol.assembly_time,
             solve_time=sol.solve_time,
             qp_iterations=sol.iterations,
@@ -218,12 +244,13 @@ class WholeBodyController:
             contact=state.contact,
         )
         self._last_estimate = state.record
-        return cmd, diag, state.record
+        return diag, state.record
 
     def _fallback(
         self, readings: SensorReadings, status: int, message: str, state: BaseState | None = None
-    ) -> tuple[JointCommandRecord, WbcDiagnosticsRecord, EstimatedStateRecord]:
-        """A safe command (never NaN) and diagnostics saying why (logged at most once a second)."""
+    ) -> JointCommandRecord:
+        """A safe command (never NaN); diagnostics saying why for `report` (logged at most once
+        a second)."""
         t = readings.t
         self._suppressed += 1
         if t - self._last_log >= 1.0 or t < self._last_log:
@@ -269,7 +296,8 @@ class WholeBodyController:
             contact=estimate.contact,
             com_position=estimate.p_com,
         )
-        return cmd, diag, estimate
+        self._pending = (diag, estimate)
+        return cmd
 
 
 __all__ = ["WholeBodyController", "reference_is_finite"]

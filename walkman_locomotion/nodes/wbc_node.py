@@ -48,7 +48,7 @@ class WbcNodeConfig:
 
 
 class WbcNode(Node):
-    """Sensors + reference in, WholeBodyController.step, command + diagnostics + estimate out.
+    """Sensors + reference in, WholeBodyController.command (published), then its report out.
 
     Attributes:
         node_config: the node's own parameters.  controller: the algorithm (injectable in tests).
@@ -131,10 +131,11 @@ class WbcNode(Node):
             )
         self._waiting = None
         self.tick_stats.start()
-        command, diagnostics, estimate = self.controller.step(readings, self._reference)
+        command = self.controller.command(readings, self._reference)
         command_msg = self._write_command(command)
         self._command_pub.publish(command_msg)
         self.tick_stats.stop()
+        diagnostics, estimate = self.controller.report()  # the robot has its command already
         self._answered = (seconds_to_nanoseconds(readings.t), command_msg)
         self._expected = seconds_to_nanoseconds(estimate.t)
         self._estimate_pub.publish(self._estimate_wire.to_cdr(estimate))  # the planner's input first
