@@ -9,6 +9,7 @@ start and at the end of the walk).
 
 from __future__ import annotations
 
+import bisect
 import enum
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -132,7 +133,7 @@ class ContactSchedule:
         self.h = np.stack([p.h for p in phases])
         self.supports = np.array([int(p.support) for p in phases])
         self.support_list = [int(p.support) for p in phases]
-        self._starts = starts
+        self._starts, self._starts_list = starts, starts.tolist()
         self._durations = np.where(np.isfinite(ends), ends - starts, np.inf)
         self._zmp_start = np.stack([p.zmp_start for p in phases])
         self._zmp_end = np.stack([p.zmp_end for p in phases])
@@ -266,9 +267,14 @@ class ContactSchedule:
         s[~np.isfinite(self._durations[i])] = 1.0
         return self._zmp_start[i] + s * (self._zmp_end[i] - self._zmp_start[i])
 
+    def index_at(self, t: float) -> int:
+        """`phase_index` of one time, in plain floats (a per-tick call)."""
+        i = bisect.bisect_right(self._starts_list, t) - 1
+        return min(max(i, 0), len(self.phases) - 1)
+
     def phase_at(self, t: float) -> ContactPhase:
         """The phase containing t."""
-        return self.phases[int(self.phase_index(t))]
+        return self.phases[self.index_at(t)]
 
     def zmp_reference(self, t: float) -> np.ndarray:
         """ZMP reference at t [m], (2,)."""

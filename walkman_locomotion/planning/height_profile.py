@@ -9,6 +9,9 @@ On flat ground K = h/g, the constant-height case of eq. (3.2).
 
 from __future__ import annotations
 
+import bisect
+import math
+
 import numpy as np
 
 from walkman_locomotion.planning.contact_schedule import ContactSchedule, Support
@@ -59,6 +62,7 @@ class StepHeightProfile:
         self.schedule = schedule
         self.com_height = com_height
         self._t0, self._D, self._z0, self._z1 = table.T
+        self._t0_list, self._segments = self._t0.tolist(), table.tolist()
 
     def ground(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Ground height [m], its rate [m/s] and acceleration [m/s^2] at times t, (n,) each."""
@@ -74,9 +78,18 @@ class StepHeightProfile:
         return self._z0[i] + dz * blend, dz * rate, dz * acc
 
     def com_z(self, t: float) -> np.ndarray:
-        """CoM height, vertical velocity and acceleration at t, (3,)."""
-        z, dz, ddz = self.ground(np.array([t]))
-        return np.array([z[0] + self.com_height, dz[0], ddz[0]])
+        """CoM height, vertical velocity and acceleration at t, (3,) (`ground` in plain floats)."""
+        i = min(max(bisect.bisect_right(self._t0_list, t) - 1, 0), len(self._t0_list) - 1)
+        t0, D, z0, z1 = self._segments[i]
+        D = D if math.isfinite(D) and D > 0.0 else math.inf
+        s = min(max((t - t0) / D, 0.0), 1.0)
+        dz = z1 - z0
+        z = z0 + dz * (s**3 * (10.0 - 15.0 * s + 6.0 * s**2))
+        if not 0.0 < s < 1.0:
+            return np.array([z + self.com_height, 0.0, 0.0])
+        rate = 30.0 * s**2 * (1.0 - s) ** 2 / D
+        acc = 60.0 * s * (1.0 - s) * (1.0 - 2.0 * s) / D**2
+        return np.array([z + self.com_height, dz * rate, dz * acc])
 
     def __call__(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(CoM height above the ZMP plane, C̈_z) at times t, for K of eq. (3.9)."""

@@ -58,15 +58,15 @@ def evaluate(coefficients: np.ndarray, tau: float) -> np.ndarray:
     """
     c = np.asarray(coefficients, dtype=float)
     n = len(c)
-    i = _POWERS[:n] if n <= len(_POWERS) else np.arange(n, dtype=float)
-    P = np.zeros((3, n))  # rows: τ^i and its two derivatives (np.r_ cost ~10 us a call)
-    P[0] = tau**i
-    P[1, 1:] = i[1:] * tau ** (i[1:] - 1)
-    P[2, 2:] = i[2:] * (i[2:] - 1) * tau ** (i[2:] - 2)
-    return np.stack([P[0] @ c, P[1] @ c, P[2] @ c])
-
-
-_POWERS = np.arange(8, dtype=float)
+    # rows τ^i, i τ^(i-1), i (i-1) τ^(i-2) in plain floats, then one product (called every tick:
+    # numpy on a handful of numbers costs ~1 us an operation, a float one ~0.05 us)
+    p = [1.0] * n
+    tau = float(tau)
+    for k in range(1, n):
+        p[k] = p[k - 1] * tau
+    d1 = [0.0] + [k * p[k - 1] for k in range(1, n)]
+    d2 = [0.0, 0.0][:n] + [k * (k - 1) * p[k - 2] for k in range(2, n)]
+    return np.array([p, d1, d2]).dot(c)
 
 
 __all__ = ["apex_sextic", "evaluate", "quintic"]

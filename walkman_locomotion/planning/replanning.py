@@ -20,12 +20,13 @@ from __future__ import annotations
 
 import enum
 import logging
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from walkman_locomotion.exceptions import ConfigError, InfeasibleQP
-from walkman_locomotion.model.lipm import sample_jerk_trajectory
+from walkman_locomotion.model.lipm import integrate_jerk
 from walkman_locomotion.planning.contact_schedule import ContactSchedule
 from walkman_locomotion.planning.footstep_mpc import FootstepMpc
 from walkman_locomotion.planning.lipm_mpc import HeightProfile, LipmMpc, MpcPlan
@@ -133,10 +134,13 @@ class Replanner:
         plan = self._plan
         if plan is None:
             raise InfeasibleQP("Replanner has no plan yet: call step() first")
+        t0 = float(plan.t[0])
         if t < plan.t[1]:
-            return evaluate(self._join, t - plan.t[0])
-        X = np.stack([plan.com_position, plan.com_velocity, plan.com_acceleration], axis=1)
-        return sample_jerk_trajectory(plan.t[0], plan.period, X, plan.jerk, t)
+            return evaluate(self._join, t - t0)
+        # sample_jerk_trajectory on the one knot it needs (stacking all knots cost ~10 us a tick)
+        k = min(max(math.floor((t - t0) / plan.period + 1e-9), 0), len(plan.jerk) - 1)
+        knot = np.array([plan.com_position[k], plan.com_velocity[k], plan.com_acceleration[k]])
+        return integrate_jerk(knot, plan.jerk[k], t - (t0 + k * plan.period))
 
     def step(
         self,
@@ -205,7 +209,7 @@ class Replanner:
         plan = self._plan
         assert plan is not None
         x = self.desired(t)
-        k = int(np.clip(np.floor((t - plan.t[0]) / plan.period), 0, len(plan.t) - 1))
+        k = min(max(math.floor((t - float(plan.t[0])) / plan.period), 0), len(plan.t) - 1)
         return CoMReference(
             t, x[0], x[1], x[2], x[0] - plan.zmp_gain[k] * x[2], replanned, triggered, status, plan
         )

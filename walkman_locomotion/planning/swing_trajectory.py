@@ -135,7 +135,7 @@ class SwingTrajectory:
 
     def sample(self, t: float) -> FootTrajectoryPoint:
         """Pose, velocity and acceleration at t (clamped to [t_start, t_end])."""
-        t = float(np.clip(t, self.t_start, self.t_end))
+        t = min(max(float(t), self.t_start), self.t_end)
         h = evaluate(self.xy_yaw, t - self.t_xy)  # (3 derivatives, x/y/yaw)
         z = evaluate(self.z, t - self.t_start)
         xyz = np.empty((3, 3))  # rows: position, velocity, acceleration

@@ -10,6 +10,7 @@ is relative to the support foot (§3.3.1) and global drift does not accumulate i
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 
@@ -47,6 +48,11 @@ class WalkingPatternConfig:
     def active_mpc(self) -> LipmMpcConfig:
         """The MPC configuration in use."""
         return self.footstep_mpc if self.optimize_footsteps else self.mpc
+
+
+def _mean_angle(angles: Sequence[float]) -> float:
+    """The circular mean of angles [rad]: the angle of the sum of their unit vectors."""
+    return math.atan2(sum(math.sin(a) for a in angles), sum(math.cos(a) for a in angles))
 
 
 class WalkingPatternGenerator:
@@ -163,7 +169,7 @@ class WalkingPatternGenerator:
         )
         if com.replanned and len(com.plan.footstep_indices):
             self._apply_footholds(com.plan, t)
-        index = int(self.schedule.phase_index(t))
+        index = self.schedule.index_at(t)
         phase = self.schedule.phases[index]
         upcoming = self.schedule.phases[min(index + 1, len(self.schedule.phases) - 1)]
         feet = []
@@ -185,7 +191,7 @@ class WalkingPatternGenerator:
             np.array([*com.zmp, zc[0] - cfg.active_mpc.com_height]),
             (feet[0], feet[1]),
             phase.contact,
-            float(np.angle(np.exp(1j * feet[0].yaw) + np.exp(1j * feet[1].yaw))),
+            _mean_angle((feet[0].yaw, feet[1].yaw)),
             phase.support,
             events,
             com,
@@ -197,8 +203,7 @@ class WalkingPatternGenerator:
 
     def _heading(self, t: float) -> float:
         """Mean yaw of the soles on the ground at t [rad]."""
-        yaws = np.array([f.yaw for f in self.schedule.phase_at(t).feet if f is not None])
-        return float(np.angle(np.sum(np.exp(1j * yaws))))
+        return _mean_angle([f.yaw for f in self.schedule.phase_at(t).feet if f is not None])
 
     def _prepare(
         self, t: float, dry_run: bool = False
