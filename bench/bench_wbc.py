@@ -19,6 +19,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from machine import machine as _machine  # noqa: E402
+from machine import timing_noise  # noqa: E402
 
 
 def machine() -> str:
@@ -200,6 +201,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--no-solvers", action="store_true", help="skip the solver comparison")
     args = parser.parse_args(argv)
     print(machine())
+    print(timing_noise())
     variants = ("lower_body", "full_body") if args.variant == "both" else (args.variant,)
     try:
         for variant in variants:

@@ -21,3 +21,26 @@ def machine(*packages: str) -> str:
     return (f"machine: {cpu}, {os.cpu_count()} logical CPUs, {platform.system()} {platform.release()}, "
             f"load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}\n"
             f"python {platform.python_version()}, {versions}")
+
+
+def timing_noise(n: int = 3000) -> str:
+    """Median / p99 of a fixed ~0.1 ms Python + numpy workload: the machine's own tail.
+
+    A p99 several times the median here is the machine (a VM's preemption, interrupts), not the
+    code under test: read the benchmarks' p99 against it.
+    """
+    import time
+
+    import numpy as np
+
+    a, b = np.ones((30, 30)), np.ones(30)
+    samples = []
+    for _ in range(n):
+        t0 = time.perf_counter()
+        for _ in range(100):
+            a.dot(b)
+        samples.append(time.perf_counter() - t0)
+    us = np.asarray(samples) * 1e6
+    median, p99 = float(np.median(us)), float(np.percentile(us, 99))
+    return (f"timing noise: a fixed workload takes {median:.0f} / {p99:.0f} us median / p99 "
+            f"(p99 = {p99 / median:.1f} x median)")

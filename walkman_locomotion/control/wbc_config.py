@@ -76,8 +76,10 @@ class WbcQpConfig:
     )
     shoulder_prefixes: tuple[str, ...] = ("LSh", "RSh")
 
-    max_iterations: int = 100  # proxsuite outer (ALM) iteration cap
-    max_inner_iterations: int = 100  # proxsuite inner iteration cap per outer iteration
+    # A failing tick must stay short: at 100 x 100 a fallen robot's QP ran 5448 inner iterations
+    # (0.2 s a tick). Walking needs <= 25 in all (p99 4), so 20 x 20 bounds a tick at 400.
+    max_iterations: int = 20  # proxsuite outer (ALM) iteration cap
+    max_inner_iterations: int = 20  # proxsuite inner iteration cap per outer iteration
     eps_abs: float = 1e-6  # proxsuite absolute tolerance
 
     @property

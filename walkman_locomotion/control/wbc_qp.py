@@ -24,7 +24,8 @@ scaled by sqrt(w_i), H = sum w_i A_i^T A_i + eps D^2, D = diag(1, ..., 1, 1 / (m
 normalising lambda as the tasks do) are: centroidal momentum rate with a CoM PD (5.12-5.15),
 pelvis orientation and swing-foot poses (5.16-5.17), joint posture, contact force distribution by
 foot-CoM distance (5.18) and joint torque (5.19). proxsuite: initial-guess mode set before `init`
-(0.8.0 segfaulted otherwise), `update` + warm-started `solve` each tick, one cold retry on failure.
+(0.8.0 segfaulted otherwise), `update` + warm-started `solve` each tick, one cold retry on failure
+(while failing, one cold solve a tick; iterations capped: a failing tick stays short).
 """
 
 from __future__ import annotations
@@ -191,6 +192,7 @@ class WbcQP:
         self._neg_tau_max = -self._tau_max
         self._qp = qp
         self._initialised = False
+        self._failed = False  # the last solve failed (its successor is not retried cold)
         self._contact: tuple[bool, bool] | None = None
         self._task_names = tuple(t.name for t in tasks)
         self._task_rows = [  # each task's views into the stacked rows, made once
@@ -290,7 +292,8 @@ class WbcQP:
         self._assemble(q, v, targets)
         t1 = time.perf_counter()
         qp = self._qp
-        if self._initialised:
+        warm = self._initialised and not self._failed  # after a failure: from scratch
+        if warm:
             qp.update(self._H, self._g, self._A, self._b, self._C, self._l, self._u)
         else:
             qp.init(self._H, self._g, self._A, self._b, self._C, self._l, self._u)
@@ -299,16 +302,18 @@ class WbcQP:
         results = qp.results
         info = results.info
         x = np.array(results.x)  # results.x does not own its memory
-        if info.status != _SOLVED or not math.isfinite(x.sum()):
+        if (info.status != _SOLVED or not math.isfinite(x.sum())) and warm:
             # The warm-started ALM sometimes reports infeasibility on a feasible problem after a
-            # violent state change: retry once from scratch before giving up.
+            # violent state change: retry once from scratch before giving up (one solve a tick
+            # while failing: the next tick starts from scratch).
             qp.init(self._H, self._g, self._A, self._b, self._C, self._l, self._u)
             qp.solve()
             results = qp.results
             info = results.info
             x = np.array(results.x)
         t2 = time.perf_counter()
-        if info.status != _SOLVED or not math.isfinite(x.sum()):
+        self._failed = info.status != _SOLVED or not math.isfinite(x.sum())
+        if self._failed:
             raise InfeasibleQP(
                 f"proxsuite status {info.status} after {info.iter} iterations "
                 f"(primal residual {info.pri_res:.2e}, dual {info.dua_res:.2e}), "

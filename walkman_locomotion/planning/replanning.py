@@ -118,6 +118,7 @@ class Replanner:
         self._plan: MpcPlan | None = None
         self._join: np.ndarray = np.zeros((6, 2))
         self._next_replan = -np.inf
+        self._failures, self._last_failure_log = 0, -np.inf  # failed solves not yet logged
 
     @property
     def plan(self) -> MpcPlan | None:
@@ -198,7 +199,11 @@ class Replanner:
         except InfeasibleQP as error:
             if self._plan is None:
                 raise
-            LOGGER.warning("MPC failed at t = %.3f s, keeping the previous plan: %s", t, error)
+            self._failures += 1
+            if t - self._last_failure_log >= 1.0 or t < self._last_failure_log:  # <= 1 line a second
+                LOGGER.warning("MPC failed at t = %.3f s, keeping the previous plan (%d failed "
+                               "solves since the last report): %s", t, self._failures, error)
+                self._last_failure_log, self._failures = t, 0
             return self._reference(t, False, triggered, str(error))
         self._plan = plan
         self._join = quintic(join, plan.knot_state(1), plan.period)
