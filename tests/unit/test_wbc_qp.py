@@ -169,6 +169,46 @@ def test_no_torque_to_hold_the_robot_raises_infeasible_with_the_problem() -> Non
     )
 
 
+def test_a_failing_qp_stays_short_and_solves_once_a_tick_from_scratch() -> None:
+    """Iterations capped (max_iterations x max_inner_iterations in all); after a failed tick the
+    next one is one cold solve, not a warm one and a cold retry."""
+    config = WbcQpConfig(torque_limit_scale=0.01, min_normal_force=2000.0)
+    robot, qp, q, v = _setup("lower_body", config)
+    calls: list[str] = []
+    solver = qp._qp
+    init, update = solver.init, solver.update
+
+    class Spy:  # proxsuite's QP object takes no new attributes: wrap it
+        settings = solver.settings
+
+        @property
+        def results(self):  # noqa: ANN201
+            return solver.results
+
+        def init(self, *args):  # noqa: ANN002, ANN201
+            calls.append("init")
+            return init(*args)
+
+        def update(self, *args):  # noqa: ANN002, ANN201
+            calls.append("update")
+            return update(*args)
+
+        def solve(self):  # noqa: ANN201
+            return solver.solve()
+
+    qp._qp = Spy()
+    for _ in range(3):
+        with pytest.raises(InfeasibleQP):
+            qp.solve(q, v, _targets(robot, q))
+        assert solver.results.info.iter <= config.max_iterations * config.max_inner_iterations
+    assert calls == ["init", "init", "init"]  # the first solve is cold anyway; then one a tick
+    ok = WbcQpConfig()
+    robot, qp, q, v = _setup("lower_body", ok)
+    qp.solve(q, v, _targets(robot, q))
+    qp.solve(q, v, _targets(robot, q))  # warm: solved in far fewer iterations than the cap
+    assert qp._qp.results.info.iter < ok.max_iterations
+
+
 def test_contact_wrench_rows_match_friction_and_cop() -> None:
     rect, mu = (-0.1, 0.2, -0.05, 0.07), 0.5
     G_ = contact_wrench_rows(rect, mu)  # noqa: N806
