@@ -42,6 +42,7 @@ SCENARIOS = [
     "walk_arc",
     "footstep_plan",
     "bad_commands",
+    "walk_push",
 ]
 
 

@@ -1,0 +1,46 @@
+# Push recovery while walking (thesis §3.3.3): walk_forward's 0.3 m/s walk, pushed on the pelvis
+# 200 N x 0.1 s three times (from the left at 4 s, from behind at 6 s, from the right at 8 s), with
+# event-triggered re-planning at the thesis' 2 cm CoM error and the footstep-optimizing MPC
+# (eq. 3.7-3.8): the MPC moves the next footholds (a side step) and walking goes on.
+# Measured here: touch-downs land up to 7.6 cm from the footstep planner's nominal steps (the
+# adapted footholds), travel 2.30 m of 2.4; with the predefined-footstep MPC (eq. 3.4,
+# `optimize_footsteps: false`) the same pushes make WALK-MAN fall ~2 s after the first one.
+# Not a criterion here: the measured |f_t| / f_z of a loaded foot peaks at 1.01 at an impact
+# (the floor's mu is 1.0; the loaded feet slide < 5 mm, which foot_slip checks).
+name: walk_push
+description: lower body walks 2.4 m forward at 0.3 m/s, pushed 200 N x 0.1 s on the pelvis three times; steps to recover (optimized footsteps)
+robot: {variant: lower_body}
+duration: 13.0                   # [s] sim time
+mode: lockstep
+physics: {rate: 1000, control_rate: 1000, friction: 1.0}
+commands:
+  - {t: 2.0, cmd_vel: {vx: 0.3}}   # [m/s]
+  - {t: 10.0, cmd_vel: {vx: 0.0}}
+disturbances:
+  - {t: 4.0, duration: 0.1, body: base_link, force: [0.0, 200.0, 0.0]}    # [s], [s], [N] world
+  - {t: 6.0, duration: 0.1, body: base_link, force: [200.0, 0.0, 0.0]}
+  - {t: 8.0, duration: 0.1, body: base_link, force: [0.0, -200.0, 0.0]}
+nodes:
+  sim_bridge: {}
+  wbc:
+    qp: {friction: 0.9}            # [-] the floor's mu is 1.0
+  footstep_planner:
+    footsteps: &footsteps {half_foot_distance: 0.14, foot_rectangle: [-0.16, 0.16, -0.07, 0.09]}  # [m]
+  mpc_planner:
+    walking:
+      footsteps: *footsteps
+      optimize_footsteps: true     # eq. 3.7-3.8: footholds are decision variables
+      replanning: {strategy: event, threshold_x: 0.02, threshold_y: 0.02}   # [m] thesis §3.3.3
+fall: {rule: pelvis_height_below, threshold: 0.5}   # [m], ground truth
+criteria:
+  - {metric: duration_reached}
+  - {metric: pelvis_displacement, axis: x, after: 2.0, min: 2.16, max: 2.64}   # [m] 2.4 m within 10 %
+  - {metric: final_position_error, x: 2.4, y: 0.0, after: 2.0, max: 0.24}     # [m] pushed, back on course
+  - {metric: touchdown_position_error, min: 0.03}   # [m] footholds moved from the nominal steps to recover
+  - {metric: final_speed, window: 0.5, max: 0.02}   # [m/s] stopped, standing
+  - {metric: zmp_support_margin, min: 0.0}          # [m] measured ZMP in the support polygon
+  - {metric: foot_slip, max: 0.01}                  # [m] no loaded foot slides
+  - {metric: foot_spin, max: 0.035}                 # [rad] nor spins (2 deg)
+  - {metric: base_estimate_error, max: 0.02}        # [m] estimated vs true pelvis displacement
+  - {metric: torque_limit_ratio, max: 1.0}          # [-] measured joint torques within limits
+  - {metric: cop_outside_sole, max: 0.001}          # [m] measured CoP of a loaded foot in its sole
