@@ -138,6 +138,10 @@ def test_config_is_validated():
         FootstepConfig(min_feet_distance=1.0)
     with pytest.raises(ConfigError):
         FootstepConfig(foot_rectangle=(0.1, 0.2, -0.1, 0.1))
+    with pytest.raises(ConfigError):
+        FootstepConfig(foot_rectangle=(-0.16, 0.16, 0.0, 0.0))  # empty
+    # the narrow feet's soles (0.32 x 0.02 m) start at the ankle: the origin on an edge is fine
+    FootstepConfig(foot_rectangle=(-0.16, 0.16, 0.0, 0.02))
 
 
 def test_schedule_phases_polygons_and_zmp_reference():

@@ -107,8 +107,8 @@ class FootstepConfig:
                 "n_steps >= 1, max_step_backward >= 0 and max_step_lateral >= 0 are required"
             )
         x0, x1, y0, y1 = self.foot_rectangle
-        if not (x0 < 0.0 < x1 and y0 < 0.0 < y1):
-            raise ConfigError(
+        if not (x0 <= 0.0 <= x1 and y0 <= 0.0 <= y1 and x0 < x1 and y0 < y1):
+            raise ConfigError(  # on an edge is fine: the narrow feet's soles start at the ankle
                 f"foot_rectangle must contain the sole origin, got {self.foot_rectangle}"
             )
 
