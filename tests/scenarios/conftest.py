@@ -12,11 +12,18 @@ import pytest
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 
-def run_scenario_cli(name: str, out: pathlib.Path, timeout: float = 1500.0) -> tuple[int, dict, str]:
-    """`walkman run scenarios/NAME.yaml --out OUT`; returns (exit code, summary, output tail)."""
+WALL_LIMIT = 3000.0  # [s] per scenario run: CI machines ran the walking graph at RTF 0.01-0.03
+
+
+def run_scenario_cli(name: str, out: pathlib.Path, wall_limit: float = WALL_LIMIT
+                     ) -> tuple[int, dict, str]:
+    """`walkman run scenarios/NAME.yaml --out OUT --timeout WALL_LIMIT`; returns (exit code,
+    summary, output tail)."""
     cmd = [sys.executable, "-m", "walkman_locomotion.orchestrator.cli", "run",
-           str(ROOT / "scenarios" / f"{name}.yaml"), "--out", str(out), "--quiet", "--no-report"]
-    result = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, cwd=ROOT)
+           str(ROOT / "scenarios" / f"{name}.yaml"), "--out", str(out), "--quiet", "--no-report",
+           "--timeout", str(wall_limit)]
+    result = subprocess.run(cmd, capture_output=True, text=True, timeout=wall_limit + 120.0,
+                            cwd=ROOT)
     summary_path = out / "summary.json"
     summary = json.loads(summary_path.read_text()) if summary_path.exists() else {}
     return result.returncode, summary, (result.stdout + result.stderr)[-4000:]
@@ -24,7 +31,7 @@ def run_scenario_cli(name: str, out: pathlib.Path, timeout: float = 1500.0) -> t
 
 @pytest.fixture(scope="session")
 def scenario_runs(tmp_path_factory: pytest.TempPathFactory) -> dict:
-    """Cache: each scenario runs once per session however many tests look at it."""
+    """Cache: each scenario runs once per session however many tests (and modules) look at it."""
     cache: dict[str, tuple[int, dict, str]] = {}
 
     def get(name: str) -> tuple[int, dict, str]:

@@ -16,8 +16,6 @@ import io
 import json
 import os
 import pathlib
-import subprocess
-import sys
 from dataclasses import replace
 
 import numpy as np
@@ -33,8 +31,8 @@ from walkman_locomotion.scenario.schema import Criterion
 pytestmark = [pytest.mark.integration, pytest.mark.slow]
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
+WALL_LIMIT = 3000.0  # [s] per run here (conftest.WALL_LIMIT for the CLI runs)
 NODES_DIR = pathlib.Path(__file__).parent / "nodes"
-WALL_LIMIT = 3000.0  # [s] per scenario: CI machines ran the walking graph at RTF 0.01-0.03
 SCENARIOS = [
     "walk_forward",
     "turn_in_place",
@@ -47,25 +45,10 @@ SCENARIOS = [
 
 
 @pytest.fixture(scope="session")
-def walking_runs(tmp_path_factory: pytest.TempPathFactory):
-    """Each walking scenario once per session, through the CLI, with a wall limit for slow CI."""
-    cache: dict[str, tuple[int, dict, str]] = {}
-
-    def get(name: str) -> tuple[int, dict, str]:
-        if name not in cache:
-            out = tmp_path_factory.mktemp(name)
-            cmd = [sys.executable, "-m", "walkman_locomotion.orchestrator.cli", "run",
-                   str(ROOT / "scenarios" / f"{name}.yaml"), "--out", str(out), "--quiet",
-                   "--no-report", "--timeout", str(WALL_LIMIT)]
-            result = subprocess.run(
-                cmd, capture_output=True, text=True, timeout=WALL_LIMIT + 120.0, cwd=ROOT
-            )
-            path = out / "summary.json"
-            summary = json.loads(path.read_text()) if path.exists() else {}
-            cache[name] = (result.returncode, summary, (result.stdout + result.stderr)[-4000:])
-        return cache[name]
-
-    return get
+def walking_runs(scenario_runs):
+    """Each walking scenario once per session, through the CLI (conftest's cache: test_walk_recording
+    reads the same walk_forward run)."""
+    return scenario_runs
 
 
 def _criterion(summary: dict, metric: str, **args: object) -> dict:
