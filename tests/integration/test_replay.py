@@ -18,8 +18,9 @@ import os
 import signal
 import sys
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import TypeVar
 
 import numpy as np
 import pytest
@@ -31,6 +32,7 @@ HERE = Path(__file__).resolve()
 PY = sys.executable
 RATE = 500.0  # [Hz] synthetic /clock and /joint_states
 DURATION = 2.0  # [s]
+T = TypeVar("T")
 T0 = 10.0  # [s] sim time of the first tick (offsets must be relative to the first message)
 JOINTS = ["LHipLat", "LHipYaw", "LHipSag", "LKneeSag", "LAnkSag", "LAnkLat"]
 TYPES = {"/clock": "rosgraph_msgs/msg/Clock", "/joint_states": "sensor_msgs/msg/JointState",
@@ -249,6 +251,22 @@ def timing_passes(errors: np.ndarray, tolerance: float = 5e-3) -> bool:
     return bool(np.percentile(errors, 95) < tolerance and np.median(errors) < 1e-3)
 
 
+def judged_after_one_stall(replay_once: Callable[[int], tuple[T, str]],
+                           on_pace: Callable[[T], bool]) -> T:
+    """`replay_once(attempt)` -> (result, its log tail); a second replay if the first is off pace.
+
+    On this 2-core VM a replay now and then meets one middleware stall (a publish call blocked
+    43 ms, once 333-334 ms, the replay's own log says): the timing is judged on a second replay
+    then, which must pass. Two stalls in a row fail the test; every other check runs on both.
+    """
+    for attempt in (1, 2):
+        result, tail = replay_once(attempt)
+        if attempt == 2 or on_pace(result):
+            return result
+        print(f"replay {attempt} off pace, judged on a second one: {tail}")
+    raise AssertionError("unreachable")
+
+
 def check_timing(errors: np.ndarray, label: str, tolerance: float = 5e-3) -> None:
     """95 % of the messages within `tolerance` of their due offset, the median within 1 ms.
 
@@ -286,7 +304,8 @@ def test_replay_republishes_bytes_counts_and_clock_timing(group: ProcessGroup,
     assert counts == {"/robot_description": 1, "/clock": n, "/joint_states": n, "/cmd_vel": n // 10}
 
     expected = np.array([clock_value(m) for m in recorded["/clock"]])
-    for attempt in (1, 2):
+
+    def replay_once(attempt: int) -> tuple[tuple[np.ndarray, np.ndarray], str]:
         again = tmp_path / f"replayed{attempt}.mcap"
         wall = tmp_path / f"replayed_wall{attempt}.mcap"
         recorder = group.start(recorder_spec(f"recorder{attempt + 1}", again))
@@ -313,17 +332,13 @@ def test_replay_republishes_bytes_counts_and_clock_timing(group: ProcessGroup,
         received = by_topic(wall)
         assert {t: len(v) for t, v in received.items()} == {t: len(v) for t, v in recorded.items()}
         measured = np.array([m.log_time * 1e-9 for m in received["/clock"]])
-        errors = timing_errors(expected, measured)
         # each /joint_states arrives right after the /clock of its tick (same count, same order)
         pairs = zip(received["/joint_states"], received["/clock"], strict=True)
         lags = np.array([(js.log_time - c.log_time) * 1e-9 for js, c in pairs])
-        after = np.abs(lags - np.median(lags))
-        # On this 2-core VM a replay now and then meets one middleware stall (a publish call
-        # blocked 43 ms, once 333 ms, the replay's own log says; 2 of 8 idle runs): judged on a
-        # second replay then, which must pass. Two stalls in a row fail the test.
-        if attempt == 2 or timing_passes(after) and timing_passes(errors):
-            break
-        print(f"replay {attempt}: {replay.tail(3)}")
+        return (np.abs(lags - np.median(lags)), timing_errors(expected, measured)), replay.tail(3)
+
+    after, errors = judged_after_one_stall(
+        replay_once, lambda timing: timing_passes(timing[0]) and timing_passes(timing[1]))
     check_timing(after, "/joint_states after its /clock")
     check_timing(errors, "clock-timeline")
 
@@ -343,7 +358,8 @@ def test_replay_window_rate_and_topic_selection_on_log_timeline(group: ProcessGr
 
     sent = [m for m in window if m.topic == "/joint_states"]
     expected = np.array([m.log_time * 1e-9 for m in sent]) / 0.5  # --rate 0.5: twice as slow
-    for attempt in (1, 2):
+
+    def replay_once(attempt: int) -> tuple[np.ndarray, str]:
         wall = tmp_path / f"replayed_wall{attempt}.mcap"
         wallrec = group.start(wallrec_spec(wall, list(TYPES)))
         replay = group.start(NodeSpec(f"replay{attempt}", [
@@ -362,10 +378,9 @@ def test_replay_window_rate_and_topic_selection_on_log_timeline(group: ProcessGr
         print(f"log-timeline at rate 0.5 offset error: {timing_summary(errors)}")
         # rate 0.5 applied (a wrong rate is off by 2x)
         assert pace(expected, measured) == pytest.approx(1.0, abs=0.05)
-        # one middleware stall (as in the test above): judged on a second replay
-        if attempt == 2 or timing_passes(errors):
-            break
-        print(f"replay {attempt}: {replay.tail(3)}")
+        return errors, replay.tail(3)
+
+    errors = judged_after_one_stall(replay_once, timing_passes)
     check_timing(errors, "log-timeline at rate 0.5")
 
 

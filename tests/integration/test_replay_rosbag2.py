@@ -24,6 +24,7 @@ from test_replay import (  # noqa: F401 - group: the fixture (private ROS domain
     TYPES,
     by_topic,
     group,
+    judged_after_one_stall,
     pace,
     recorder_spec,
     wait_exit,
@@ -107,7 +108,8 @@ def test_replays_a_bag_written_by_rosbags(group, tmp_path: Path) -> None:
     written = write_bag(tmp_path / "bag", seconds)
     path = _mcap_of(tmp_path / "bag")
     n = int(round(seconds * RATE))
-    for attempt in (1, 2):
+
+    def replay_once(attempt: int) -> tuple[tuple[Path, Path, bool], str]:
         again, wall = tmp_path / f"replayed{attempt}.mcap", tmp_path / f"replayed_wall{attempt}.mcap"
         recorder = group.start(recorder_spec(f"recorder{attempt}", again))
         wallrec = group.start(wallrec_spec(wall, list(TYPES)))
@@ -122,9 +124,9 @@ def test_replays_a_bag_written_by_rosbags(group, tmp_path: Path) -> None:
         expected = (np.array(clocks) - clocks[0]) * 1e-9
         measured = np.array([m.log_time for m in by_topic(wall)["/clock"]]) * 1e-9
         on_pace = len(measured) == len(expected) and abs(pace(expected, measured) - 1.0) <= 0.05
-        if on_pace or attempt == 2:
-            break
-        print(f"replay {attempt}: {replay.tail(3)}")
+        return (again, wall, on_pace), replay.tail(3)
+
+    again, wall, _ = judged_after_one_stall(replay_once, lambda result: result[2])
 
     original = by_topic(path)
     for name, recorded in (("project recorder", by_topic(again)), ("wall", by_topic(wall))):

@@ -26,6 +26,7 @@ from test_replay import (  # noqa: F401 - group: the fixture (private ROS domain
     by_topic,
     check_timing,
     group,
+    judged_after_one_stall,
     recorder_spec,
     timing_errors,
     timing_passes,
@@ -58,7 +59,8 @@ def test_a_walkman_run_replays_into_the_same_recording(
     topics = sorted(original)
     sent_clock = np.array([mcap_io.stamp_ns(m)
                            for _, m in mcap_io.iter_decoded(stand_run, ["/clock"])])
-    for attempt in (1, 2):
+
+    def replay_once(attempt: int) -> tuple[np.ndarray, str]:
         again, wall = tmp_path / f"again{attempt}.mcap", tmp_path / f"wall{attempt}.mcap"
         spec = recorder_spec(f"recorder{attempt}", again)
         recorder = group.start(dataclasses.replace(spec, argv=[*spec.argv, "-p", "tf.rate:=0.0"]))
@@ -91,10 +93,7 @@ def test_a_walkman_run_replays_into_the_same_recording(
         np.testing.assert_array_equal(clock, sent_clock)
         arrival = np.array([m.log_time for m in by_topic(wall)["/clock"]]) * 1e-9
         errors = timing_errors((clock - clock[0]) * 1e-9, arrival - arrival[0])
-        # A middleware stall now and then (a publish call blocked 334 ms in CI, the replay's
-        # done line says): timing judged on a second replay then, as test_replay does. Two
-        # stalls in a row fail the test.
-        if attempt == 2 or timing_passes(errors):
-            break
-        print(f"replay {attempt}: {replay.tail(3)}")
+        return errors, replay.tail(3)
+
+    errors = judged_after_one_stall(replay_once, timing_passes)
     check_timing(errors, "/clock of a replayed walkman run")

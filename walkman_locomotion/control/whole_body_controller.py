@@ -36,6 +36,7 @@ from walkman_locomotion.estimation.base_state import (
     quat_xyzw_to_matrix,
 )
 from walkman_locomotion.exceptions import InfeasibleQP, WalkmanError
+from walkman_locomotion.failure_log import FailureLog
 from walkman_locomotion.model.robot_model import RobotModel
 from walkman_msgs_py.records import (
     INPUT_REJECTED,
@@ -108,8 +109,7 @@ class WholeBodyController:
         self._last_estimate: EstimatedStateRecord | None = None
         self._last_reference: LocomotionReferenceRecord | None = None
         self._last_targets: WbcTargets | None = None  # of _last_reference
-        self._last_log = -math.inf  # [s] rate limit of the failure log
-        self._suppressed = 0
+        self._failure_log = FailureLog(_log, "ticks")
         self._pending: tuple | None = None  # what `report` needs of the last `command`
 
     # -- targets ----------------------------------------------------------------------------------
@@ -252,15 +252,7 @@ class WholeBodyController:
         """A safe command (never NaN); diagnostics saying why for `report` (logged at most once
         a second)."""
         t = readings.t
-        self._suppressed += 1
-        if t - self._last_log >= 1.0 or t < self._last_log:
-            _log.warning(
-                "wbc t=%.3f: %s (%d failed ticks since the last report)",
-                t,
-                message,
-                self._suppressed,
-            )
-            self._last_log, self._suppressed = t, 0
+        self._failure_log.failed(t, f"wbc: {message}")
         joints: tuple[np.ndarray, np.ndarray] | None = None
         if state is not None:
             joints = (state.q[7:], state.v[6:])

@@ -10,6 +10,7 @@ Array convention: a state of several axes is (3, n_axes): rows position, velocit
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -170,8 +171,13 @@ def sample_jerk_trajectory(
     Returns:
         (3, n_axes) state at t.
     """
-    k = int(np.clip(np.floor((t - t0) / T + 1e-9), 0, len(jerks) - 1))
+    k = knot_index(t0, T, len(jerks), t)
     return integrate_jerk(knots[k], jerks[k], t - (t0 + k * T))
+
+
+def knot_index(t0: float, T: float, n_segments: int, t: float) -> int:
+    """The jerk segment that holds t: knot k with t0 + k T <= t, clamped to [0, n_segments - 1]."""
+    return min(max(math.floor((t - t0) / T + 1e-9), 0), n_segments - 1)
 
 
 __all__ = [
@@ -180,6 +186,7 @@ __all__ = [
     "integrate_jerk",
     "integrate_lipm",
     "jerk_transition",
+    "knot_index",
     "knot_states",
     "prediction_matrices",
     "sample_jerk_trajectory",

@@ -61,24 +61,10 @@ class StepHeightProfile:
         table = np.array(segments, dtype=float)
         self.schedule = schedule
         self.com_height = com_height
-        self._t0, self._D, self._z0, self._z1 = table.T
-        self._t0_list, self._segments = self._t0.tolist(), table.tolist()
+        self._t0_list, self._segments = table[:, 0].tolist(), table.tolist()
 
-    def ground(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Ground height [m], its rate [m/s] and acceleration [m/s^2] at times t, (n,) each."""
-        t = np.atleast_1d(np.asarray(t, dtype=float))
-        i = np.clip(np.searchsorted(self._t0, t, side="right") - 1, 0, len(self._t0) - 1)
-        D = np.where(np.isfinite(self._D[i]) & (self._D[i] > 0.0), self._D[i], np.inf)
-        s = np.clip((t - self._t0[i]) / D, 0.0, 1.0)
-        inside = (s > 0.0) & (s < 1.0)
-        dz = self._z1[i] - self._z0[i]
-        blend = s**3 * (10.0 - 15.0 * s + 6.0 * s**2)
-        rate = np.where(inside, 30.0 * s**2 * (1.0 - s) ** 2 / D, 0.0)
-        acc = np.where(inside, 60.0 * s * (1.0 - s) * (1.0 - 2.0 * s) / D**2, 0.0)
-        return self._z0[i] + dz * blend, dz * rate, dz * acc
-
-    def com_z(self, t: float) -> np.ndarray:
-        """CoM height, vertical velocity and acceleration at t, (3,) (`ground` in plain floats)."""
+    def _ground_at(self, t: float) -> tuple[float, float, float]:
+        """Ground height [m], rate [m/s] and acceleration [m/s^2] at t: its segment's smoothstep."""
         i = min(max(bisect.bisect_right(self._t0_list, t) - 1, 0), len(self._t0_list) - 1)
         t0, D, z0, z1 = self._segments[i]
         D = D if math.isfinite(D) and D > 0.0 else math.inf
@@ -86,10 +72,21 @@ class StepHeightProfile:
         dz = z1 - z0
         z = z0 + dz * (s**3 * (10.0 - 15.0 * s + 6.0 * s**2))
         if not 0.0 < s < 1.0:
-            return np.array([z + self.com_height, 0.0, 0.0])
+            return z, 0.0, 0.0
         rate = 30.0 * s**2 * (1.0 - s) ** 2 / D
         acc = 60.0 * s * (1.0 - s) * (1.0 - 2.0 * s) / D**2
-        return np.array([z + self.com_height, dz * rate, dz * acc])
+        return z, dz * rate, dz * acc
+
+    def ground(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Ground height [m], its rate [m/s] and acceleration [m/s^2] at times t, (n,) each."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        table = np.array([self._ground_at(ti) for ti in t.tolist()]).reshape(-1, 3)
+        return table[:, 0], table[:, 1], table[:, 2]
+
+    def com_z(self, t: float) -> np.ndarray:
+        """CoM height, vertical velocity and acceleration at t, (3,)."""
+        z, rate, acc = self._ground_at(t)
+        return np.array([z + self.com_height, rate, acc])
 
     def __call__(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(CoM height above the ZMP plane, C̈_z) at times t, for K of eq. (3.9)."""

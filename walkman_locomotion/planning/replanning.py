@@ -26,7 +26,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from walkman_locomotion.exceptions import ConfigError, InfeasibleQP
-from walkman_locomotion.model.lipm import integrate_jerk
+from walkman_locomotion.failure_log import FailureLog
+from walkman_locomotion.model.lipm import integrate_jerk, knot_index
 from walkman_locomotion.planning.contact_schedule import ContactSchedule
 from walkman_locomotion.planning.footstep_mpc import FootstepMpc
 from walkman_locomotion.planning.lipm_mpc import HeightProfile, LipmMpc, MpcPlan
@@ -118,7 +119,7 @@ class Replanner:
         self._plan: MpcPlan | None = None
         self._join: np.ndarray = np.zeros((6, 2))
         self._next_replan = -np.inf
-        self._failures, self._last_failure_log = 0, -np.inf  # failed solves not yet logged
+        self._failure_log = FailureLog(LOGGER, "solves")  # <= 1 line a second
 
     @property
     def plan(self) -> MpcPlan | None:
@@ -139,7 +140,7 @@ class Replanner:
         if t < plan.t[1]:
             return evaluate(self._join, t - t0)
         # sample_jerk_trajectory on the one knot it needs (stacking all knots cost ~10 us a tick)
-        k = min(max(math.floor((t - t0) / plan.period + 1e-9), 0), len(plan.jerk) - 1)
+        k = knot_index(t0, plan.period, len(plan.jerk), t)
         knot = np.array([plan.com_position[k], plan.com_velocity[k], plan.com_acceleration[k]])
         return integrate_jerk(knot, plan.jerk[k], t - (t0 + k * plan.period))
 
@@ -199,11 +200,7 @@ class Replanner:
         except InfeasibleQP as error:
             if self._plan is None:
                 raise
-            self._failures += 1
-            if t - self._last_failure_log >= 1.0 or t < self._last_failure_log:  # <= 1 line a second
-                LOGGER.warning("MPC failed at t = %.3f s, keeping the previous plan (%d failed "
-                               "solves since the last report): %s", t, self._failures, error)
-                self._last_failure_log, self._failures = t, 0
+            self._failure_log.failed(t, f"MPC failed, keeping the previous plan: {error}")
             return self._reference(t, False, triggered, str(error))
         self._plan = plan
         self._join = quintic(join, plan.knot_state(1), plan.period)
