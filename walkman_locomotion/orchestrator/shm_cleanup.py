@@ -1,0 +1,74 @@
+"""Remove the shared-memory files Fast DDS leaves behind when a process is killed.
+
+Fast DDS' shared-memory transport keeps each segment and port in /dev/shm as `fastrtps_<name>`,
+with a lock file `fastrtps_<name>_el` its owner holds an exclusive flock on while it lives (and
+`sem.fastrtps_<port>_mutex` for ports). A SIGKILLed process cannot remove them; a later
+participant that opens such a port waits for the dead listener: delivery stalls of ~334 ms were
+seen here until the zombies were removed. A lock file nobody holds marks a zombie, which is what
+Fast DDS' own `fastdds shm clean` removes too; this does the same without the fastdds CLI (not
+in the wheels), and removes files left with no lock file at all (a port re-created by a writer
+for a dead reader, a mutex of a removed port). Live processes' files are never touched: their
+lock is held.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import os
+import time
+from pathlib import Path
+
+SHM = Path("/dev/shm")
+PREFIX = "fastrtps_"
+LOCK_SUFFIX = "_el"
+
+
+def remove_zombie_segments(directory: Path = SHM, min_age: float = 0.5) -> list[str]:
+    """Remove Fast DDS shared-memory files whose owner is gone; returns their names.
+
+    Args:
+        directory: where the segments are (/dev/shm).
+        min_age: [s] lock files younger than this are left (a participant starting right now
+            may not have taken its lock yet).
+    """
+    removed: list[str] = []
+    now = time.time()
+    for lock_path in sorted(directory.glob(f"{PREFIX}*{LOCK_SUFFIX}")):
+        name = lock_path.name[: -len(LOCK_SUFFIX)]
+        try:
+            if now - lock_path.stat().st_mtime < min_age:
+                continue
+            fd = os.open(lock_path, os.O_RDONLY)
+        except OSError:  # gone meanwhile, or not ours to open
+            continue
+        try:
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError:  # held: its owner lives
+                continue
+            for path in (directory / name, directory / f"sem.{name}_mutex", lock_path):
+                try:
+                    path.unlink()
+                    removed.append(path.name)
+                except FileNotFoundError:
+                    pass
+        finally:
+            os.close(fd)
+    # No lock file at all: a port a writer re-created for a dead reader (Fast DDS opens a
+    # reader's port to write to it, creating it if missing) or a mutex whose port was removed.
+    unowned = [(p, p.name) for p in directory.glob(f"{PREFIX}*")
+               if not p.name.endswith(LOCK_SUFFIX)]
+    unowned += [(p, p.name[len("sem."): -len("_mutex")])
+                for p in directory.glob(f"sem.{PREFIX}*_mutex")]
+    for path, name in sorted(unowned):
+        try:
+            if (not (directory / f"{name}{LOCK_SUFFIX}").exists()
+                    and now - path.stat().st_mtime >= min_age):
+                path.unlink()
+                removed.append(path.name)
+        except FileNotFoundError:
+            pass
+    return removed
+
+
+__all__ = ["remove_zombie_segments"]
