@@ -11,11 +11,14 @@ import typing
 from typing import Any, TypeVar
 
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType
+from rclpy.parameter import Parameter
 
 C = TypeVar("C")
 
 _SCALAR = {float: ParameterType.PARAMETER_DOUBLE, int: ParameterType.PARAMETER_INTEGER,
            bool: ParameterType.PARAMETER_BOOL, str: ParameterType.PARAMETER_STRING}
+_TYPED = {float: Parameter.Type.DOUBLE_ARRAY, int: Parameter.Type.INTEGER_ARRAY,
+          bool: Parameter.Type.BOOL_ARRAY, str: Parameter.Type.STRING_ARRAY}
 _ARRAY = {float: ParameterType.PARAMETER_DOUBLE_ARRAY, int: ParameterType.PARAMETER_INTEGER_ARRAY,
           bool: ParameterType.PARAMETER_BOOL_ARRAY, str: ParameterType.PARAMETER_STRING_ARRAY}
 
@@ -66,7 +69,10 @@ def declare_config(node: Any, cls: type[C], prefix: str = "", defaults: Any | No
         elif hint is float:
             default = float(default)
         descriptor = ParameterDescriptor(type=ptype, description=f.metadata.get("doc", ""))
-        value = node.declare_parameter(name, default, descriptor).value
+        if elem is not None and not default:  # typed by hand: rclpy would type [] a byte array
+            value = node.declare_parameter(name, _TYPED[elem], descriptor).value or []
+        else:
+            value = node.declare_parameter(name, default, descriptor).value
         values[f.name] = tuple(value) if elem is not None else value
     return cls(**values)
 

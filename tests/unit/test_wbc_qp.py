@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -321,3 +323,31 @@ def test_each_solve_starts_from_the_last_solution(variant: str) -> None:
     scale = np.abs(cold.wrenches).max()
     np.testing.assert_allclose(warm.wrenches, cold.wrenches, atol=1e-3 * scale)
     np.testing.assert_allclose(warm.a, cold.a, atol=1e-3 * np.abs(cold.a).max())
+
+
+def test_joint_limit_rows_stop_a_knee_short_of_its_limit() -> None:
+    """A swinging knee driven past straight (posture target -0.5 rad, moving -1 rad/s at 0.1 rad):
+    without limit rows the QP accelerates it on; with them (joint_limit_horizon D) it brakes at
+    q_ddot >= min(2 (q_min + margin - q - v D) / D^2, braking cap), no joint's bound violated."""
+    weights = dict(w_posture=1.0, posture_kp=100.0, posture_kd=20.0)
+    limited = WbcQpConfig(joint_limit_horizon=0.1, joint_limit_margin=0.05, **weights)
+    results = {}
+    for name, config in (("free", WbcQpConfig(**weights)), ("limited", limited)):
+        robot, qp, q, v = _setup("lower_body", config, speed=0.0)
+        k = robot.joint_names.index("RKneeSag")
+        q[7 + k], v[6 + k] = 0.1, -1.0
+        robot.update(q, v)
+        targets = _targets(robot, q, contact=(True, False))
+        posture = targets.q_posture.copy()
+        posture[k] = -0.5
+        targets = dataclasses.replace(targets, q_posture=posture)
+        sol = qp.solve(q, v, targets)
+        results[name] = sol.a[6 + k]
+        if name == "limited":
+            D = 0.1  # noqa: N806
+            lower = np.minimum(2.0 * (robot.q_min + 0.05 - q[7:] - v[6:] * D) / D**2, 20.0)
+            upper = np.maximum(2.0 * (robot.q_max - 0.05 - q[7:] - v[6:] * D) / D**2, -20.0)
+            assert np.all(sol.a[6:] >= lower - 1e-4) and np.all(sol.a[6:] <= upper + 1e-4)
+            assert qp.n_in == robot.nj + 22 + robot.nj
+    assert results["free"] < 0.0  # on towards -0.5 rad
+    assert results["limited"] >= 2.0 * (0.05 - 0.1 + 0.1) / 0.01 - 1e-4  # braking: >= 10 rad/s^2

@@ -34,6 +34,12 @@ class WbcQpConfig:
     cop_margin: float = 0.01  # [m] sole rectangle shrunk by this for the CoP bound (5.11)
     contact_damping: float = 0.0  # [1/s] Baumgarte term of the no-slip rows (5.9)
     torque_limit_scale: float = 1.0  # [-] fraction of the model's effort limit usable (5.8)
+    # Joint position limits as joint-acceleration bounds: stopping within the limits (shrunk by
+    # the margin) over this horizon; 0 leaves them out (standing and bent-knee walking never
+    # come near them). Straight-leg walking needs them: the knee stops short of 0 (singular).
+    joint_limit_horizon: float = 0.0  # [s]
+    joint_limit_margin: float = 0.05  # [rad]
+    joint_limit_braking: float = 20.0  # [rad/s^2] at most this braking is demanded (feasibility)
 
     com_kp: float = 40.0  # [1/s^2] (5.15)
     com_kd: float = 13.0  # [1/s]
@@ -100,6 +106,9 @@ class WbcQpConfig:
         _positive("min_normal_force", self.min_normal_force)
         _positive("cop_margin", self.cop_margin)
         _positive("torque_limit_scale", self.torque_limit_scale, strict=True)
+        _positive("joint_limit_horizon", self.joint_limit_horizon)
+        _positive("joint_limit_margin", self.joint_limit_margin)
+        _positive("joint_limit_braking", self.joint_limit_braking)
         for name in (
             "contact_damping",
             "com_kp",
@@ -181,6 +190,9 @@ class WbcConfig:
         0.5  # [Hz]          CoM sway about the stance, A sin(2 pi f t) per axis,
     )
     sway_ramp: float = 1.0  # [s]                the amplitude ramped in over this time
+    # posture task reference: the standing posture, these joints [rad] replaced (straight legs)
+    posture_joints: tuple[str, ...] = ()
+    posture_angles: tuple[float, ...] = ()
     qp: WbcQpConfig = field(default_factory=WbcQpConfig)
     joint: JointCommandConfig = field(default_factory=JointCommandConfig)
     estimator: EstimatorConfig = field(default_factory=EstimatorConfig)
@@ -194,6 +206,10 @@ class WbcConfig:
         _positive("stance_transition", self.stance_transition)
         _positive("sway_frequency", self.sway_frequency)
         _positive("sway_ramp", self.sway_ramp)
+        if len(self.posture_joints) != len(self.posture_angles) or not all(
+                math.isfinite(a) for a in self.posture_angles):
+            raise ConfigError(f"posture_joints={self.posture_joints}, posture_angles="
+                              f"{self.posture_angles}: expected as many finite angles as names")
         if len(self.sway_amplitude) != 3 or not all(math.isfinite(a) for a in self.sway_amplitude):
             raise ConfigError(
                 f"sway_amplitude={self.sway_amplitude}: expected three finite numbers [m]"

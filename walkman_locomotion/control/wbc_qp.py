@@ -11,6 +11,8 @@ sole frame at its origin (ground on foot). The problem is built once with fixed 
            |f_x|, |f_y| <= mu_p f_z,  |m_z| <= mu_p r f_z                                 (5.10)
            x_min <= -m_y / f_z <= x_max,  y_min <= m_x / f_z <= y_max   (CoP in the sole) (5.11)
            f_z >= f_min                                       sole i in contact
+           2 (q_min - q - v D) / D^2 <= q_ddot_j <= 2 (q_max - q - v D) / D^2   (joint limits,
+                    `joint_limit_horizon` D > 0; the braking demanded capped, so that it stays feasible)
 
 The friction pyramid (5.10) is inscribed in the cone |f_t| <= mu_qp f_z (mu_p = mu_qp / sqrt 2: the
 thesis' pyramid of half-width mu is circumscribed and lets |f_t| reach sqrt(2) mu f_z along its
@@ -122,7 +124,8 @@ class WbcQP:
                 (walkman_description.sole_rectangle).
         """
         nv, nj = robot.nv, robot.nj
-        n_x, n_eq, n_in = nv + 12, 18, nj + 2 * _WRENCH_ROWS
+        n_limits = nj if config.joint_limit_horizon > 0.0 else 0
+        n_x, n_eq, n_in = nv + 12, 18, nj + 2 * _WRENCH_ROWS + n_limits
         sole_ids = (robot.frame_id(frames.LEFT_SOLE), robot.frame_id(frames.RIGHT_SOLE))
         base_id = robot.frame_id(frames.BASE)
         base_frame = robot.model.frames[base_id]
@@ -158,6 +161,8 @@ class WbcQP:
             C[r0 : r0 + _WRENCH_ROWS, nv + 6 * i : nv + 6 * i + 6] = contact_wrench_rows(
                 rect, c.friction_pyramid
             )
+        if n_limits:  # q_ddot of the joints, bounded per tick (`_joint_limit_bounds`)
+            C[n_in - nj :, 6:nv] = np.eye(nj)
         qp = proxsuite.proxqp.dense.QP(n_x, n_eq, n_in)
         # proxsuite 0.8.0 segfaulted when the warm start was switched on between init and the
         # first solve: choose the initial-guess mode before init.
@@ -190,6 +195,10 @@ class WbcQP:
         self._reg = np.diag(reg)
         self._tau_max = robot.tau_max * c.torque_limit_scale
         self._neg_tau_max = -self._tau_max
+        margin = c.joint_limit_margin
+        self._q_min = robot.q_min + margin
+        self._q_max = robot.q_max - margin
+        self._n_limits = n_limits
         self._qp = qp
         self._initialised = False
         self._failed = False  # the last solve failed (its successor is not retried cold)
@@ -245,6 +254,8 @@ class WbcQP:
             b[6:] -= self.config.contact_damping * A[6:, :nv].dot(v)
         np.subtract(self._neg_tau_max, tau_bias, out=self._l[:nj])
         np.subtract(self._tau_max, tau_bias, out=self._u[:nj])
+        if self._n_limits:
+            self._joint_limit_bounds(q[7:], v[6:])
         for task, A_k, b_k in self._task_rows:  # noqa: N806
             task.fill(ctx, targets, A_k, b_k)
         T, r = self._T, self._r  # noqa: N806
@@ -252,6 +263,19 @@ class WbcQP:
         self._H += self._reg
         np.matmul(r, T, out=self._g)
         np.negative(self._g, out=self._g)
+
+    def _joint_limit_bounds(self, q: np.ndarray, v: np.ndarray) -> None:
+        """Joint accelerations that stop within [q_min, q_max] (margin applied) over horizon D,
+        braking at most `joint_limit_braking` (a joint already past its bound is not yanked)."""
+        c = self.config
+        D, brake = c.joint_limit_horizon, c.joint_limit_braking  # noqa: N806
+        coast = q + v * D
+        scale = 2.0 / (D * D)
+        lower, upper = self._l[-self.robot.nj :], self._u[-self.robot.nj :]
+        np.multiply(self._q_min - coast, scale, out=lower)
+        np.minimum(lower, brake, out=lower)
+        np.multiply(self._q_max - coast, scale, out=upper)
+        np.maximum(upper, -brake, out=upper)
 
     def _set_contact(self, contact: tuple[bool, bool]) -> None:
         """Rows and bounds that depend on the contact set: no-slip or zero wrench, wrench cones."""

@@ -35,7 +35,7 @@ from walkman_locomotion.estimation.base_state import (
     BaseStateEstimator,
     quat_xyzw_to_matrix,
 )
-from walkman_locomotion.exceptions import InfeasibleQP, WalkmanError
+from walkman_locomotion.exceptions import ConfigError, InfeasibleQP, WalkmanError
 from walkman_locomotion.failure_log import FailureLog
 from walkman_locomotion.model.robot_model import RobotModel
 from walkman_msgs_py.records import (
@@ -93,6 +93,10 @@ class WholeBodyController:
         robot = RobotModel(model)
         rects = (wd.sole_rectangle("left", foot), wd.sole_rectangle("right", foot))
         posture = wd.standing_posture(config.variant)
+        unknown = set(config.posture_joints) - set(posture)
+        if unknown:
+            raise ConfigError(f"posture_joints {sorted(unknown)}: not joints of {config.variant}")
+        posture.update(zip(config.posture_joints, config.posture_angles, strict=True))
         self.config, self.robot = config, robot
         self.estimator = BaseStateEstimator(config.estimator, RobotModel(model), config.joint.dt)
         self.qp = WbcQP(config.qp, robot, rects)
