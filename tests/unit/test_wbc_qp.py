@@ -173,7 +173,8 @@ def test_no_torque_to_hold_the_robot_raises_infeasible_with_the_problem() -> Non
 
 def test_a_failing_qp_stays_short_and_solves_once_a_tick_from_scratch() -> None:
     """Iterations capped (max_iterations x max_inner_iterations in all); after a failed tick the
-    next one is one cold solve, not a warm one and a cold retry."""
+    next one is one cold solve, not a warm one and a cold retry; a cold solve starts from the
+    equality-constrained guess (in warm-start mode `init` kept the failed result as its start)."""
     config = WbcQpConfig(torque_limit_scale=0.01, min_normal_force=2000.0)
     robot, qp, q, v = _setup("lower_body", config)
     calls: list[str] = []
@@ -188,7 +189,7 @@ def test_a_failing_qp_stays_short_and_solves_once_a_tick_from_scratch() -> None:
             return solver.results
 
         def init(self, *args):  # noqa: ANN002, ANN201
-            calls.append("init")
+            calls.append(f"init {solver.settings.initial_guess.name}")
             return init(*args)
 
         def update(self, *args):  # noqa: ANN002, ANN201
@@ -203,10 +204,12 @@ def test_a_failing_qp_stays_short_and_solves_once_a_tick_from_scratch() -> None:
         with pytest.raises(InfeasibleQP):
             qp.solve(q, v, _targets(robot, q))
         assert solver.results.info.iter <= config.max_iterations * config.max_inner_iterations
-    assert calls == ["init", "init", "init"]  # the first solve is cold anyway; then one a tick
+    cold = "init EQUALITY_CONSTRAINED_INITIAL_GUESS"
+    assert calls == [cold, cold, cold]  # the first solve is cold anyway; then one a tick
     ok = WbcQpConfig()
     robot, qp, q, v = _setup("lower_body", ok)
     qp.solve(q, v, _targets(robot, q))
+    assert qp._qp.settings.initial_guess.name == "WARM_START_WITH_PREVIOUS_RESULT"
     qp.solve(q, v, _targets(robot, q))  # warm: solved in far fewer iterations than the cap
     assert qp._qp.results.info.iter < ok.max_iterations
 
@@ -301,13 +304,14 @@ def test_friction_margin_is_validated() -> None:
 @pytest.mark.parametrize("variant", ["lower_body", "full_body"])
 def test_each_solve_starts_from_the_last_solution(variant: str) -> None:
     """Warm start from the last solution: the same state solved again starts at the previous x and stops there (0
-    iterations, the same solution); the next tick (one 1 ms step on) takes a few iterations where
-    a fresh solver on that state needs the whole run, and both land on the same optimum."""
+    iterations, the same solution); the next tick (one 1 ms step on) takes a few iterations, no
+    more than a fresh solver from the equality-constrained guess, and both land on the same
+    optimum."""
     robot, qp, q, v = _setup(variant, WbcQpConfig())
     targets = _targets(robot, q)
     first = qp.solve(q, v, targets)
     again = qp.solve(q, v, targets)
-    assert first.iterations >= 5
+    assert first.iterations >= 1
     assert again.iterations == 0
     np.testing.assert_array_equal(again.a, first.a)
     np.testing.assert_array_equal(again.wrenches, first.wrenches)
@@ -319,7 +323,7 @@ def test_each_solve_starts_from_the_last_solution(variant: str) -> None:
     fresh_robot.update(q1, v1)
     fresh._ctx.wrenches = again.wrenches  # the force task's shares, as in the warm solver
     cold = fresh.solve(q1, v1, targets)
-    assert warm.iterations <= 3 < cold.iterations
+    assert warm.iterations <= min(3, cold.iterations)
     scale = np.abs(cold.wrenches).max()
     np.testing.assert_allclose(warm.wrenches, cold.wrenches, atol=1e-3 * scale)
     np.testing.assert_allclose(warm.a, cold.a, atol=1e-3 * np.abs(cold.a).max())
@@ -328,7 +332,8 @@ def test_each_solve_starts_from_the_last_solution(variant: str) -> None:
 def test_joint_limit_rows_stop_a_knee_short_of_its_limit() -> None:
     """A swinging knee driven past straight (posture target -0.5 rad, moving -1 rad/s at 0.1 rad):
     without limit rows the QP accelerates it on; with them (joint_limit_horizon D) it brakes at
-    q_ddot >= min(2 (q_min + margin - q - v D) / D^2, braking cap), no joint's bound violated."""
+    q_ddot >= min(2 (q_min + margin - q - v D) / D^2, -v / D, braking cap), no bound violated;
+    a knee at rest inside its margin is held (q_ddot >= 0), not pushed back."""
     weights = dict(w_posture=1.0, posture_kp=100.0, posture_kd=20.0)
     limited = WbcQpConfig(joint_limit_horizon=0.1, joint_limit_margin=0.05, **weights)
     results = {}
@@ -345,9 +350,17 @@ def test_joint_limit_rows_stop_a_knee_short_of_its_limit() -> None:
         results[name] = sol.a[6 + k]
         if name == "limited":
             D = 0.1  # noqa: N806
-            lower = np.minimum(2.0 * (robot.q_min + 0.05 - q[7:] - v[6:] * D) / D**2, 20.0)
-            upper = np.maximum(2.0 * (robot.q_max - 0.05 - q[7:] - v[6:] * D) / D**2, -20.0)
+            stop = -v[6:] / D
+            lower = np.minimum(2.0 * (robot.q_min + 0.05 - q[7:] - v[6:] * D) / D**2,
+                               np.clip(stop, 0.0, 20.0))
+            upper = np.maximum(2.0 * (robot.q_max - 0.05 - q[7:] - v[6:] * D) / D**2,
+                               np.clip(stop, -20.0, 0.0))
             assert np.all(sol.a[6:] >= lower - 1e-4) and np.all(sol.a[6:] <= upper + 1e-4)
             assert qp.n_in == robot.nj + 22 + robot.nj
+        if name == "limited":  # at rest inside the margin: held, not pushed back
+            q[7 + k], v[6 + k] = 0.02, 0.0
+            robot.update(q, v)
+            held = qp.solve(q, v, dataclasses.replace(targets, q_posture=posture)).a[6 + k]
+            assert 0.0 - 1e-6 <= held < 1.0
     assert results["free"] < 0.0  # on towards -0.5 rad
     assert results["limited"] >= 2.0 * (0.05 - 0.1 + 0.1) / 0.01 - 1e-4  # braking: >= 10 rad/s^2

@@ -12,7 +12,7 @@ sole frame at its origin (ground on foot). The problem is built once with fixed 
            x_min <= -m_y / f_z <= x_max,  y_min <= m_x / f_z <= y_max   (CoP in the sole) (5.11)
            f_z >= f_min                                       sole i in contact
            2 (q_min - q - v D) / D^2 <= q_ddot_j <= 2 (q_max - q - v D) / D^2   (joint limits,
-                    `joint_limit_horizon` D > 0; the braking demanded capped, so that it stays feasible)
+                    `joint_limit_horizon` D > 0; never more than stopping the joint, capped)
 
 The friction pyramid (5.10) is inscribed in the cone |f_t| <= mu_qp f_z (mu_p = mu_qp / sqrt 2: the
 thesis' pyramid of half-width mu is circumscribed and lets |f_t| reach sqrt(2) mu f_z along its
@@ -27,6 +27,7 @@ normalising lambda as the tasks do) are: centroidal momentum rate with a CoM PD 
 pelvis orientation and swing-foot poses (5.16-5.17), joint posture, contact force distribution by
 foot-CoM distance (5.18) and joint torque (5.19). proxsuite: initial-guess mode set before `init`
 (0.8.0 segfaulted otherwise), `update` + warm-started `solve` each tick, one cold retry on failure
+(a cold solve starts from the equality-constrained guess, not from the failed result)
 (while failing, one cold solve a tick; iterations capped: a failing tick stays short).
 """
 
@@ -60,6 +61,8 @@ from walkman_msgs_py import frames
 
 _INF = 1e20  # proxsuite's "no bound"
 _SOLVED = proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED
+_WARM = proxsuite.proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
+_COLD = proxsuite.proxqp.InitialGuess.EQUALITY_CONSTRAINED_INITIAL_GUESS
 _WRENCH_ROWS = WRENCH_ROWS  # per foot: 4 friction, 4 CoP, 2 yaw, 1 normal force
 
 
@@ -165,8 +168,9 @@ class WbcQP:
             C[n_in - nj :, 6:nv] = np.eye(nj)
         qp = proxsuite.proxqp.dense.QP(n_x, n_eq, n_in)
         # proxsuite 0.8.0 segfaulted when the warm start was switched on between init and the
-        # first solve: choose the initial-guess mode before init.
-        qp.settings.initial_guess = proxsuite.proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
+        # first solve: the mode is chosen before init, and switched back to warm after a solve
+        # (`_solve_cold`).
+        qp.settings.initial_guess = _COLD
         qp.settings.eps_abs = c.eps_abs
         qp.settings.eps_rel = 0.0
         qp.settings.max_iter = c.max_iterations
@@ -265,17 +269,21 @@ class WbcQP:
         np.negative(self._g, out=self._g)
 
     def _joint_limit_bounds(self, q: np.ndarray, v: np.ndarray) -> None:
-        """Joint accelerations that stop within [q_min, q_max] (margin applied) over horizon D,
-        braking at most `joint_limit_braking` (a joint already past its bound is not yanked)."""
+        """Joint accelerations that stop within [q_min, q_max] (margin applied) over horizon D.
+
+        Never more than what stops the joint within D (-v / D), capped at `joint_limit_braking`:
+        a joint inside its margin is held, not pushed back (that buckled a stretched knee).
+        """
         c = self.config
         D, brake = c.joint_limit_horizon, c.joint_limit_braking  # noqa: N806
         coast = q + v * D
         scale = 2.0 / (D * D)
+        stop = v * (-1.0 / D)
         lower, upper = self._l[-self.robot.nj :], self._u[-self.robot.nj :]
         np.multiply(self._q_min - coast, scale, out=lower)
-        np.minimum(lower, brake, out=lower)
+        np.minimum(lower, np.clip(stop, 0.0, brake), out=lower)
         np.multiply(self._q_max - coast, scale, out=upper)
-        np.maximum(upper, -brake, out=upper)
+        np.maximum(upper, np.clip(stop, -brake, 0.0), out=upper)
 
     def _set_contact(self, contact: tuple[bool, bool]) -> None:
         """Rows and bounds that depend on the contact set: no-slip or zero wrench, wrench cones."""
@@ -319,10 +327,9 @@ class WbcQP:
         warm = self._initialised and not self._failed  # after a failure: from scratch
         if warm:
             qp.update(self._H, self._g, self._A, self._b, self._C, self._l, self._u)
+            qp.solve()
         else:
-            qp.init(self._H, self._g, self._A, self._b, self._C, self._l, self._u)
-            self._initialised = True
-        qp.solve()
+            self._solve_cold()
         results = qp.results
         info = results.info
         x = np.array(results.x)  # results.x does not own its memory
@@ -330,8 +337,7 @@ class WbcQP:
             # The warm-started ALM sometimes reports infeasibility on a feasible problem after a
             # violent state change: retry once from scratch before giving up (one solve a tick
             # while failing: the next tick starts from scratch).
-            qp.init(self._H, self._g, self._A, self._b, self._C, self._l, self._u)
-            qp.solve()
+            self._solve_cold()
             results = qp.results
             info = results.info
             x = np.array(results.x)
@@ -367,6 +373,19 @@ class WbcQP:
             task_names=self._task_names,
             task_errors=np.array([t.error for t in self.tasks]),
         )
+
+    def _solve_cold(self) -> None:
+        """init + solve from the equality-constrained initial guess, then warm again.
+
+        In warm-start mode `init` keeps the previous result as the starting point: a "cold"
+        retry from a failed tick's result failed again (seen walking on straight legs).
+        """
+        qp = self._qp
+        qp.settings.initial_guess = _COLD
+        qp.init(self._H, self._g, self._A, self._b, self._C, self._l, self._u)
+        qp.solve()
+        qp.settings.initial_guess = _WARM  # after the solve: there is a result to start from
+        self._initialised = True
 
     def multipliers(self) -> tuple[np.ndarray, np.ndarray]:
         """Dual variables of the last solve: y (n_eq,) and z (n_in,).
