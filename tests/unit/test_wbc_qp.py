@@ -330,17 +330,18 @@ def test_each_solve_starts_from_the_last_solution(variant: str) -> None:
 
 
 def test_joint_limit_rows_stop_a_knee_short_of_its_limit() -> None:
-    """A swinging knee driven past straight (posture target -0.5 rad, moving -1 rad/s at 0.1 rad):
-    without limit rows the QP accelerates it on; with them (joint_limit_horizon D) it brakes at
-    q_ddot >= min(2 (q_min + margin - q - v D) / D^2, -v / D, braking cap), no bound violated;
-    a knee at rest inside its margin is held (q_ddot >= 0), not pushed back."""
+    """A swinging knee driven past straight (posture target -0.5 rad) at -2 rad/s, 0.07 rad from
+    its margin: without limit rows the QP brakes it too little; with them it brakes, at
+    q_ddot >= (-sqrt(2 B d) - v) / D (B braking, d distance to the margin), capped at B; every
+    bound holds; a knee at rest inside its margin is held (q_ddot >= 0), not pushed back."""
     weights = dict(w_posture=1.0, posture_kp=100.0, posture_kd=20.0)
-    limited = WbcQpConfig(joint_limit_horizon=0.1, joint_limit_margin=0.05, **weights)
+    limited = WbcQpConfig(joint_limit_horizon=0.02, joint_limit_margin=0.05,
+                          joint_limit_braking=20.0, **weights)
     results = {}
     for name, config in (("free", WbcQpConfig(**weights)), ("limited", limited)):
         robot, qp, q, v = _setup("lower_body", config, speed=0.0)
         k = robot.joint_names.index("RKneeSag")
-        q[7 + k], v[6 + k] = 0.1, -1.0
+        q[7 + k], v[6 + k] = 0.12, -2.0
         robot.update(q, v)
         targets = _targets(robot, q, contact=(True, False))
         posture = targets.q_posture.copy()
@@ -349,18 +350,17 @@ def test_joint_limit_rows_stop_a_knee_short_of_its_limit() -> None:
         sol = qp.solve(q, v, targets)
         results[name] = sol.a[6 + k]
         if name == "limited":
-            D = 0.1  # noqa: N806
-            stop = -v[6:] / D
-            lower = np.minimum(2.0 * (robot.q_min + 0.05 - q[7:] - v[6:] * D) / D**2,
-                               np.clip(stop, 0.0, 20.0))
-            upper = np.maximum(2.0 * (robot.q_max - 0.05 - q[7:] - v[6:] * D) / D**2,
-                               np.clip(stop, -20.0, 0.0))
+            D, B = 0.02, 20.0  # noqa: N806
+            to_min = np.maximum(q[7:] - (robot.q_min + 0.05), 0.0)
+            to_max = np.maximum(robot.q_max - 0.05 - q[7:], 0.0)
+            lower = np.minimum((-np.sqrt(2 * B * to_min) - v[6:]) / D, B)
+            upper = np.maximum((np.sqrt(2 * B * to_max) - v[6:]) / D, -B)
             assert np.all(sol.a[6:] >= lower - 1e-4) and np.all(sol.a[6:] <= upper + 1e-4)
             assert qp.n_in == robot.nj + 22 + robot.nj
-        if name == "limited":  # at rest inside the margin: held, not pushed back
-            q[7 + k], v[6 + k] = 0.02, 0.0
+            q[7 + k], v[6 + k] = 0.02, 0.0  # at rest inside the margin: held, not pushed back
             robot.update(q, v)
-            held = qp.solve(q, v, dataclasses.replace(targets, q_posture=posture)).a[6 + k]
-            assert 0.0 - 1e-6 <= held < 1.0
-    assert results["free"] < 0.0  # on towards -0.5 rad
-    assert results["limited"] >= 2.0 * (0.05 - 0.1 + 0.1) / 0.01 - 1e-4  # braking: >= 10 rad/s^2
+            held = qp.solve(q, v, targets).a[6 + k]
+            assert -1e-6 <= held < 1.0
+    # 2 rad/s is faster than the 1.67 rad/s that stops in 0.07 rad at 20 rad/s^2: braking
+    needed = (2.0 - np.sqrt(2 * 20.0 * 0.07)) / 0.02
+    assert results["free"] < needed - 1.0 < results["limited"] + 1e-4 - 1.0

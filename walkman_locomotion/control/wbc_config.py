@@ -34,12 +34,13 @@ class WbcQpConfig:
     cop_margin: float = 0.01  # [m] sole rectangle shrunk by this for the CoP bound (5.11)
     contact_damping: float = 0.0  # [1/s] Baumgarte term of the no-slip rows (5.9)
     torque_limit_scale: float = 1.0  # [-] fraction of the model's effort limit usable (5.8)
-    # Joint position limits as joint-acceleration bounds: stopping within the limits (shrunk by
-    # the margin) over this horizon; 0 leaves them out (standing and bent-knee walking never
+    # Joint position limits (shrunk by the margin) as joint-acceleration bounds: each joint kept
+    # slow enough to stop before its limit at `joint_limit_braking`, its velocity brought back to
+    # that within `joint_limit_horizon`; 0 leaves them out (standing and bent-knee walking never
     # come near them). Straight-leg walking needs them: the knee stops short of 0 (singular).
     joint_limit_horizon: float = 0.0  # [s]
     joint_limit_margin: float = 0.05  # [rad]
-    joint_limit_braking: float = 20.0  # [rad/s^2] at most this braking is demanded (feasibility)
+    joint_limit_braking: float = 20.0  # [rad/s^2] the braking planned with, and demanded at most
 
     com_kp: float = 40.0  # [1/s^2] (5.15)
     com_kd: float = 13.0  # [1/s]

@@ -11,8 +11,8 @@ sole frame at its origin (ground on foot). The problem is built once with fixed 
            |f_x|, |f_y| <= mu_p f_z,  |m_z| <= mu_p r f_z                                 (5.10)
            x_min <= -m_y / f_z <= x_max,  y_min <= m_x / f_z <= y_max   (CoP in the sole) (5.11)
            f_z >= f_min                                       sole i in contact
-           2 (q_min - q - v D) / D^2 <= q_ddot_j <= 2 (q_max - q - v D) / D^2   (joint limits,
-                    `joint_limit_horizon` D > 0; never more than stopping the joint, capped)
+           (-sqrt(2 B (q - q_min)) - v) / D <= q_ddot_j <= (sqrt(2 B (q_max - q)) - v) / D
+                    (joint limits, with `joint_limit_horizon` D > 0: stoppable at braking B)
 
 The friction pyramid (5.10) is inscribed in the cone |f_t| <= mu_qp f_z (mu_p = mu_qp / sqrt 2: the
 thesis' pyramid of half-width mu is circumscribed and lets |f_t| reach sqrt(2) mu f_z along its
@@ -269,21 +269,29 @@ class WbcQP:
         np.negative(self._g, out=self._g)
 
     def _joint_limit_bounds(self, q: np.ndarray, v: np.ndarray) -> None:
-        """Joint accelerations that stop within [q_min, q_max] (margin applied) over horizon D.
+        """Joint accelerations that keep each joint able to stop before its limit (margin applied).
 
-        Never more than what stops the joint within D (-v / D), capped at `joint_limit_braking`:
-        a joint inside its margin is held, not pushed back (that buckled a stretched knee).
+        A joint at distance d from a limit can stop at braking B if |v| <= sqrt(2 B d) towards
+        it; the bound brings v back to that viable velocity within D:
+        q_ddot >= (-sqrt(2 B d) - v) / D at the lower limit (mirrored at the upper one), and
+        never demands more than B (a bound beyond what stops in time is not yanked to).
         """
         c = self.config
         D, brake = c.joint_limit_horizon, c.joint_limit_braking  # noqa: N806
-        coast = q + v * D
-        scale = 2.0 / (D * D)
-        stop = v * (-1.0 / D)
         lower, upper = self._l[-self.robot.nj :], self._u[-self.robot.nj :]
-        np.multiply(self._q_min - coast, scale, out=lower)
-        np.minimum(lower, np.clip(stop, 0.0, brake), out=lower)
-        np.multiply(self._q_max - coast, scale, out=upper)
-        np.maximum(upper, np.clip(stop, -brake, 0.0), out=upper)
+        reach = 2.0 * brake
+        np.subtract(q, self._q_min, out=lower)
+        np.maximum(lower, 0.0, out=lower)
+        np.sqrt(lower * reach, out=lower)  # viable speed towards q_min
+        np.add(lower, v, out=lower)
+        np.multiply(lower, -1.0 / D, out=lower)
+        np.minimum(lower, brake, out=lower)
+        np.subtract(self._q_max, q, out=upper)
+        np.maximum(upper, 0.0, out=upper)
+        np.sqrt(upper * reach, out=upper)  # viable speed towards q_max
+        np.subtract(upper, v, out=upper)
+        np.multiply(upper, 1.0 / D, out=upper)
+        np.maximum(upper, -brake, out=upper)
 
     def _set_contact(self, contact: tuple[bool, bool]) -> None:
         """Rows and bounds that depend on the contact set: no-slip or zero wrench, wrench cones."""

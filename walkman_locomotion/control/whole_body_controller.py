@@ -160,7 +160,7 @@ class WholeBodyController:
         try:
             state = self.estimator.step(readings)
         except WalkmanError as exc:
-            self.last_error = exc
+            self.last_error = exc.with_traceback(None)  # no frames kept alive: a leak at exit
             return self._fallback(readings, INPUT_REJECTED, f"input rejected: {exc}")
         if self.stance is None:
             c = self.config
@@ -191,7 +191,7 @@ class WholeBodyController:
         try:
             sol = self.qp.solve(state.q, state.v, targets)
         except InfeasibleQP as exc:
-            self.last_error = exc
+            self.last_error = exc.with_traceback(None)  # no frames kept alive: a leak at exit
             self._failures += 1
             return self._fallback(readings, QP_FAILED, str(exc), state)
         self._failures = 0

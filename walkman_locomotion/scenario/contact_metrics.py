@@ -141,6 +141,44 @@ def joint_excursion(run: RunRecording, scenario: Scenario, *, joints: str, after
     return float(np.abs(sel - sel[0]).max())
 
 
+STATS = {"mean": np.mean, "median": np.median, "max": np.max, "min": np.min,
+         "rms": lambda x: np.sqrt(np.mean(np.square(x)))}
+
+
+@metric("stance_joint", unit="rad or N m")
+def stance_joint(run: RunRecording, scenario: Scenario, *, joint: str, quantity: str = "angle",
+                 stat: str = "median", after: float = 0.0, before: float = float("inf"),
+                 min_force: float = 50.0) -> float:
+    """`stat` of the stance leg's joint `joint` (side-less: "KneeSag") in single support.
+
+    Single support: the measured normal force above `min_force` [N] on one foot only (F/T);
+    the stance leg's joint is then L<joint> or R<joint>. quantity: "angle" (rad, /joint_states
+    position) or "torque" (|effort|, N m); stat: mean, median, max, min or rms; over
+    [after, before) s.
+    """
+    if quantity not in ("angle", "torque") or stat not in STATS:
+        raise MetricError(f"quantity {quantity!r}, stat {stat!r}: expected angle or torque and "
+                          f"one of {sorted(STATS)}")
+    t, names, q, tau = _joint_arrays(run)
+    values = q if quantity == "angle" else np.abs(tau)
+    loaded = []
+    for side in (0, 1):
+        t_ft, f, _ = _wrenches(run, side)
+        i = np.clip(np.searchsorted(t_ft, t), 0, len(t_ft) - 1)
+        loaded.append(f[i, 2] > min_force)
+    window = (t >= after) & (t < before)
+    samples = []
+    for side, prefix in ((0, "L"), (1, "R")):
+        if prefix + joint not in names:
+            raise MetricError(f"no joint {prefix + joint!r}; joints: {names}")
+        stance = window & loaded[side] & ~loaded[1 - side]
+        samples.append(values[stance, names.index(prefix + joint)])
+    picked = np.concatenate(samples)
+    if picked.size == 0:
+        raise MetricError(f"no single-support sample in [{after}, {before}) s")
+    return float(STATS[stat](picked))
+
+
 SOURCES = ("estimate", "ground_truth")
 
 
