@@ -364,3 +364,34 @@ def test_joint_limit_rows_stop_a_knee_short_of_its_limit() -> None:
     # 2 rad/s is faster than the 1.67 rad/s that stops in 0.07 rad at 20 rad/s^2: braking
     needed = (2.0 - np.sqrt(2 * 20.0 * 0.07)) / 0.02
     assert results["free"] < needed - 1.0 < results["limited"] + 1e-4 - 1.0
+
+
+def test_per_joint_torque_weights_and_lateral_com_weight() -> None:
+    """A high torque weight on the ankle rolls shrinks their torque; w_com_y = 0 leaves a lateral
+    CoM error alone while the sagittal one is still corrected; bad lists are rejected."""
+    from walkman_locomotion.exceptions import ConfigError
+
+    dp = np.array([0.02, 0.02, 0.0])  # [m] CoM target offset, sagittal and lateral
+    solutions = {}
+    for name, config in (
+        ("default", WbcQpConfig()),
+        ("ankles", WbcQpConfig(torque_weight_joints=("LAnkLat", "RAnkLat"),
+                               torque_weights=(10.0, 10.0))),
+        ("no_lateral", WbcQpConfig(w_com_y=0.0)),
+    ):
+        robot, qp, q, v = _setup("lower_body", config, speed=0.0)
+        solutions[name] = (robot, qp.solve(q, v, _targets(robot, q, dp_com=dp)))
+    robot, default = solutions["default"]
+    ankles = [robot.joint_names.index(n) for n in ("LAnkLat", "RAnkLat")]
+    weighted = solutions["ankles"][1].tau[ankles]
+    assert np.abs(weighted).max() < 0.5 * np.abs(default.tau[ankles]).max()
+    com_acc = {k: robot.A_G[:3] @ s.a / robot.mass for k, (robot, s) in solutions.items()}
+    assert com_acc["default"][1] > 0.3  # towards the lateral target (kp 40 x 2 cm = 0.8)
+    assert abs(com_acc["no_lateral"][1]) < 0.1 * com_acc["default"][1]
+    assert com_acc["no_lateral"][0] == pytest.approx(com_acc["default"][0], rel=0.2)
+    with pytest.raises(ConfigError, match="as many"):
+        WbcQpConfig(torque_weight_joints=("LAnkLat",), torque_weights=())
+    robot = RobotModel(wd.load_pinocchio("lower_body"))
+    with pytest.raises(ConfigError, match="not joints"):
+        WbcQP(WbcQpConfig(torque_weight_joints=("Elbow",), torque_weights=(1.0,)), robot,
+              (wd.sole_rectangle("left"), wd.sole_rectangle("right")))

@@ -56,6 +56,7 @@ class WbcQpConfig:
 
     w_com: float = 1.0  # [-] linear momentum rate (CoM), highest (§5.3.2)
     w_com_z: float = 1.0  # [-] its vertical row
+    w_com_y: float = -1.0  # [-] its lateral row (< 0: w_com); low on narrow feet (§3.3.2)
     w_angular_momentum: float = 0.05  # [-] centroidal angular momentum rate
     w_base: float = 0.5  # [-] pelvis upright
     w_foot: float = 1.0  # [-] swing foot pose
@@ -65,6 +66,9 @@ class WbcQpConfig:
     w_force: float = 2.0  # [-] contact force distribution by foot-CoM distance (5.18)
     w_force_tangential: float = 10.0  # [-] its rows splitting f_t in proportion to f_z (5.18)
     w_torque: float = 1e-4  # [-] joint torque minimisation (5.19), rows tau / tau_max
+    # per-joint torque weights replacing w_torque (narrow feet: ankle roll torque held near 0)
+    torque_weight_joints: tuple[str, ...] = ()
+    torque_weights: tuple[float, ...] = ()
     w_regularization: float = 1e-6  # [-] on every decision variable, lambda in units of m g
     #   (keeps H positive definite; in newtons it was a second force task pulling the feet's
     #   tangential forces to equal shares, and w_force = 1.0 was tuned with it)
@@ -137,6 +141,10 @@ class WbcQpConfig:
         ):
             _positive(name, getattr(self, name))
         _positive("w_regularization", self.w_regularization, strict=True)
+        if len(self.torque_weight_joints) != len(self.torque_weights) or not all(
+                math.isfinite(w) and w >= 0.0 for w in self.torque_weights):
+            raise ConfigError(f"torque_weight_joints={self.torque_weight_joints}, torque_weights="
+                              f"{self.torque_weights}: expected as many weights >= 0 as names")
         _positive("eps_abs", self.eps_abs, strict=True)
         if self.max_iterations < 1 or self.max_inner_iterations < 1:
             raise ConfigError(

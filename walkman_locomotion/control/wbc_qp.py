@@ -55,7 +55,7 @@ from walkman_locomotion.control.tasks import (
     per_joint,
 )
 from walkman_locomotion.control.wbc_config import WbcQpConfig
-from walkman_locomotion.exceptions import InfeasibleQP
+from walkman_locomotion.exceptions import ConfigError, InfeasibleQP
 from walkman_locomotion.model.robot_model import LOCAL, RobotModel
 from walkman_msgs_py import frames
 
@@ -146,16 +146,23 @@ class WbcQP:
         weights = per_joint(names, c.w_posture, c.w_upper_body, c.w_shoulders, *groups)
         kp = per_joint(names, c.posture_kp, c.upper_body_kp, c.posture_kp, *groups)
         kd = per_joint(names, c.posture_kd, c.upper_body_kd, c.posture_kd, *groups)
+        unknown = set(c.torque_weight_joints) - set(names)
+        if unknown:
+            raise ConfigError(f"torque_weight_joints {sorted(unknown)}: not joints of the model")
+        w_torque = np.full(len(names), c.w_torque)
+        for name, weight in zip(c.torque_weight_joints, c.torque_weights, strict=True):
+            w_torque[names.index(name)] = weight
         tasks: tuple[Task, ...] = (
             CentroidalMomentumTask(
-                c.com_kp, c.com_kd, c.angular_momentum_kd, c.w_com, c.w_com_z, c.w_angular_momentum
+                c.com_kp, c.com_kd, c.angular_momentum_kd, c.w_com, c.w_com_z, c.w_angular_momentum,
+                c.w_com if c.w_com_y < 0.0 else c.w_com_y,
             ),
             OrientationTask(base_id, c.base_kp, c.base_kd, c.w_base, on_base=on_base),
             FootTask(0, sole_ids[0], c.foot_kp, c.foot_kd, c.w_foot),
             FootTask(1, sole_ids[1], c.foot_kp, c.foot_kd, c.w_foot),
             PostureTask(weights, kp, kd),
             ForceDistributionTask(centers, c.w_force, c.w_force_tangential),  # type: ignore[arg-type]
-            JointTorqueTask(robot.tau_max * c.torque_limit_scale, c.w_torque),
+            JointTorqueTask(robot.tau_max * c.torque_limit_scale, w_torque),
         )
         rows = np.cumsum([0] + [t.dim for t in tasks])
         C = np.zeros((n_in, n_x))  # noqa: N806

@@ -25,12 +25,15 @@ class CentroidalMomentumTask(Task):
     """
 
     def __init__(
-        self, kp: float, kd: float, kd_angular: float, w_xy: float, w_z: float, w_angular: float
+        self, kp: float, kd: float, kd_angular: float, w_xy: float, w_z: float, w_angular: float,
+        w_y: float | None = None,
     ) -> None:
-        """Gains [1/s^2], [1/s]; weights of the horizontal, vertical and angular rows [-]."""
+        """Gains [1/s^2], [1/s]; weights of the horizontal (lateral: `w_y`, default `w_xy`),
+        vertical and angular rows [-]."""
         self.name, self.dim, self.error = "com", 6, 0.0
         self.kp, self.kd, self.kd_angular = kp, kd, kd_angular
-        self._sqrt_w = np.sqrt([w_xy, w_xy, w_z, w_angular, w_angular, w_angular])
+        w_y = w_xy if w_y is None else w_y
+        self._sqrt_w = np.sqrt([w_xy, w_y, w_z, w_angular, w_angular, w_angular])
         self._col: np.ndarray | None = None  # sqrt(w) / m, as a column
         self._ref = np.zeros(6)
         self.angular_momentum = np.zeros(3)

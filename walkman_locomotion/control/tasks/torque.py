@@ -16,8 +16,8 @@ from walkman_locomotion.control.tasks.task import Task, TaskContext, WbcTargets
 class JointTorqueTask(Task):
     """One row per actuated joint; the affine torque map comes from the QP (TaskContext)."""
 
-    def __init__(self, tau_max: np.ndarray, weight: float) -> None:
-        """tau_max: (nj,) [N m]; weight [-]."""
+    def __init__(self, tau_max: np.ndarray, weight: float | np.ndarray) -> None:
+        """tau_max: (nj,) [N m]; weight [-], one or per joint (nj,)."""
         self.name, self.dim, self.error = "torque", len(tau_max), 0.0
         self._scale = np.sqrt(weight) / np.maximum(np.asarray(tau_max, dtype=float), 1e-6)
         self._col = self._scale[:, None]
