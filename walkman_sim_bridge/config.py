@@ -207,7 +207,9 @@ def _scalar_fields_class() -> type:
             else dataclasses.field(default=f.default)
         )
         spec.append((f.name, hints[f.name], default))
-    return dataclasses.make_dataclass("SimParameters", spec, frozen=True)
+    made = dataclasses.make_dataclass("SimParameters", spec, frozen=True)
+    made.__doc__ = SimConfig.__doc__  # its Attributes document the fields (docs/parameters.md)
+    return made
 
 
 SimParameters = _scalar_fields_class()

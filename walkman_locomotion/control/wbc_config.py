@@ -68,12 +68,12 @@ class WbcQpConfig:
     w_torque: float = 1e-4  # [-] joint torque minimisation (5.19), rows tau / tau_max
     # per-joint torque weights replacing w_torque (narrow feet: ankle roll torque held near 0)
     torque_weight_joints: tuple[str, ...] = ()
-    torque_weights: tuple[float, ...] = ()
+    torque_weights: tuple[float, ...] = ()  # [-] one per torque_weight_joints name
     w_regularization: float = 1e-6  # [-] on every decision variable, lambda in units of m g
     #   (keeps H positive definite; in newtons it was a second force task pulling the feet's
     #   tangential forces to equal shares, and w_force = 1.0 was tuned with it)
 
-    upper_body_prefixes: tuple[str, ...] = (
+    upper_body_prefixes: tuple[str, ...] = (  # joint name prefixes of the upper body
         "Waist",
         "Neck",
         "LSh",
@@ -85,7 +85,7 @@ class WbcQpConfig:
         "LWr",
         "RWr",
     )
-    shoulder_prefixes: tuple[str, ...] = ("LSh", "RSh")
+    shoulder_prefixes: tuple[str, ...] = ("LSh", "RSh")  # and of the shoulders
 
     # A failing tick must stay short: at 100 x 100 a fallen robot's QP ran 5448 inner iterations
     # (0.2 s a tick). Walking needs <= 25 in all (p99 4), so 20 x 20 bounds a tick at 400.
@@ -185,23 +185,15 @@ class JointCommandConfig:
 class WbcConfig:
     """The whole-body controller: robot variant, QP, joint command, estimator."""
 
-    variant: str = "lower_body"
+    variant: str = "lower_body"  # 'lower_body' or 'full_body'
     foot_size: tuple[float, ...] = (0.32, 0.16)  # [m] length, width
-    stance_transition: float = (
-        1.5  # [s] without reference: CoM moved to the feet centre in this time
-    )
-    sway_amplitude: tuple[float, ...] = (
-        0.0,
-        0.0,
-        0.0,
-    )  # [m] without reference, after the transition:
-    sway_frequency: float = (
-        0.5  # [Hz]          CoM sway about the stance, A sin(2 pi f t) per axis,
-    )
-    sway_ramp: float = 1.0  # [s]                the amplitude ramped in over this time
+    stance_transition: float = 1.5  # [s] without reference: CoM moved over the feet centre
+    sway_amplitude: tuple[float, ...] = (0.0, 0.0, 0.0)  # [m] then CoM sway A sin(2 pi f t)/axis
+    sway_frequency: float = 0.5  # [Hz] f of that sway
+    sway_ramp: float = 1.0  # [s] the sway amplitude ramped in over this time
     # posture task reference: the standing posture, these joints [rad] replaced (straight legs)
     posture_joints: tuple[str, ...] = ()
-    posture_angles: tuple[float, ...] = ()
+    posture_angles: tuple[float, ...] = ()  # [rad] one per posture_joints name
     qp: WbcQpConfig = field(default_factory=WbcQpConfig)
     joint: JointCommandConfig = field(default_factory=JointCommandConfig)
     estimator: EstimatorConfig = field(default_factory=EstimatorConfig)
