@@ -47,3 +47,12 @@ def test_removes_unlocked_and_keeps_held_and_young(tmp_path: Path) -> None:
     assert remove_zombie_segments(tmp_path, min_age=0.0) == [
         "fastrtps_feedbeef", "fastrtps_feedbeef_el", "fastrtps_port7411",
         "sem.fastrtps_port7411_mutex", "fastrtps_port7411_el"]  # the lock released
+
+
+def test_walkman_shm_clean_prints_what_it_removed(tmp_path: Path, capsys) -> None:  # noqa: ANN001
+    from walkman_locomotion.orchestrator.cli import main
+
+    _segment(tmp_path, "port7000", age=60.0)
+    assert main(["shm-clean", "--dir", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert f"removed {tmp_path / 'fastrtps_port7000'}" in out and not list(tmp_path.iterdir())

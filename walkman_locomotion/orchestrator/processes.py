@@ -2,9 +2,8 @@
 
 Each node runs in its own session / process group; stopping escalates SIGINT -> SIGTERM -> SIGKILL
 on the whole group (a spinning rclpy process was seen to ignore SIGTERM for an hour). Children also
-get a parent-death signal (Linux prctl), so even a SIGKILLed orchestrator leaves nothing behind;
-the shared-memory files a killed node leaves are removed (`shm_cleanup`) when a group starts and
-after a node that did not exit by itself.
+get a parent-death signal (Linux prctl), so even a SIGKILLed orchestrator leaves no process behind
+(a killed node's Fast DDS shared-memory files stay: `walkman shm-clean`, `shm_cleanup`).
 `ProcessGroup` is a context manager and registers an atexit sweep: every exit path stops every node.
 """
 
@@ -24,8 +23,6 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO
-
-from walkman_locomotion.orchestrator.shm_cleanup import remove_zombie_segments
 
 log = logging.getLogger(__name__)
 
@@ -199,9 +196,6 @@ class NodeProcess:
             )  # also sweeps grandchildren, before reaping the leader
             self.proc.wait()
         self._reader.join(timeout=2.0)
-        if self.proc.returncode < 0:  # killed: its shared-memory files stay behind
-            if removed := remove_zombie_segments():
-                log.info("removed %d shared-memory files of killed processes", len(removed))
         return int(self.proc.returncode)
 
 
@@ -215,8 +209,7 @@ class ProcessGroup:
     nodes: dict[str, NodeProcess] = field(default_factory=dict)
 
     def __enter__(self) -> ProcessGroup:
-        """Remove killed processes' shared-memory files (they stall delivery); atexit sweep."""
-        remove_zombie_segments()
+        """Register the atexit sweep."""
         atexit.register(self.stop_all)
         return self
 

@@ -9,12 +9,20 @@ Fast DDS' own `fastdds shm clean` removes too; this does the same without the fa
 in the wheels), and removes files left with no lock file at all (a port re-created by a writer
 for a dead reader, a mutex of a removed port). Live processes' files are never touched: their
 lock is held.
+
+Only when no ROS 2 process is starting or running: `walkman shm-clean`, and the test suite at
+its start. Run automatically at every process-group start and after every killed node, it broke
+CI: it held a zombie port's lock while a new participant took that port ("Failed init_port ...
+open_and_lock_file failed"), and a live process keeps its mapping of a port removed under it, so
+a new participant that reuses the port number never hears from it.
 """
 
 from __future__ import annotations
 
+import argparse
 import fcntl
 import os
+import sys
 import time
 from pathlib import Path
 
@@ -71,4 +79,19 @@ def remove_zombie_segments(directory: Path = SHM, min_age: float = 0.5) -> list[
     return removed
 
 
-__all__ = ["remove_zombie_segments"]
+def main(argv: list[str] | None = None) -> int:
+    """`walkman shm-clean [--dir /dev/shm]`: remove zombie Fast DDS files, print what went."""
+    parser = argparse.ArgumentParser(
+        prog="walkman shm-clean",
+        description="Remove the Fast DDS shared-memory files of killed processes. Run it when no "
+        "ROS 2 process is running: a live one keeps its mapping of a removed port.")
+    parser.add_argument("--dir", type=Path, default=SHM, help="where the segments are")
+    args = parser.parse_args(argv)
+    removed = remove_zombie_segments(args.dir)
+    for name in removed:
+        print(f"removed {args.dir / name}")
+    print(f"{len(removed)} files of dead Fast DDS participants removed", file=sys.stderr)
+    return 0
+
+
+__all__ = ["main", "remove_zombie_segments"]

@@ -27,7 +27,6 @@ import numpy as np
 
 import walkman_description as wd
 from walkman_locomotion.orchestrator.processes import set_parent_death_signal
-from walkman_locomotion.orchestrator.shm_cleanup import remove_zombie_segments
 
 CONTRACT_TOPICS = ("/clock", "/joint_states", "/imu", "/l_foot_ft", "/r_foot_ft")
 OPTIONAL_TOPICS = ("/ground_truth/odom",)
@@ -118,8 +117,6 @@ class DriverProcess:
                     break
                 except subprocess.TimeoutExpired:
                     continue
-        if self.proc.poll() is not None and self.proc.returncode < 0:  # killed: its /dev/shm files
-            remove_zombie_segments()
         self._log.close()
 
 
