@@ -155,9 +155,12 @@ class CdrTemplate:
         """The values (in `paths` order, as floats) of a message of this shape, else None.
 
         None when the size, the encapsulation or the header's frame_id differ from the
-        example's: the caller falls back to rclpy's deserialization.
+        example's: the caller falls back to rclpy's deserialization. Up to 3 trailing bytes are
+        the transport's padding to a multiple of 4 (a 294-byte EstimatedState arrives as 296:
+        read exactly, every estimate went through rclpy's deserialization, ~0.3 ms of CPU).
         """
-        if len(data) != self.size or data[:4] + data[12:self._frame_end] != self._invariant:
+        if (not 0 <= len(data) - self.size <= 3
+                or data[:4] + data[12:self._frame_end] != self._invariant):
             return None
         out = np.empty(len(self.paths))
         grid = np.frombuffer(data, "<f8", (len(data) - 4) // 8, 4)

@@ -94,3 +94,18 @@ def test_write_rejects_a_wrong_number_of_values() -> None:
     template = CdrTemplate(cv.reference_to_ros(references()[0]))
     with pytest.raises(ContractError, match="values expected"):
         template.write(np.zeros(3))
+
+
+def test_transport_padding_is_read_by_the_template_not_by_rclpy() -> None:
+    """Fast DDS delivers a 294-byte EstimatedState as 296 (padded to 4): the template reads it
+    (read exactly, every estimate fell back to rclpy, ~0.3 ms of CPU a message)."""
+    wire = EstimatedStateWire()
+    est = r.EstimatedStateRecord(3.25, _pose(), *[rng.normal(size=3) for _ in range(4)],
+                                 (_pose(), _pose()), (True, False))
+    data = wire.to_cdr(est)
+    assert len(data) % 4 != 0  # the case the transport pads
+    padded = data + bytes(-len(data) % 4)
+    template = wire._template
+    np.testing.assert_array_equal(template.read(padded), template.read(data))
+    assert _equal(wire.from_cdr(padded), wire.from_cdr(data))
+    assert template.read(data + bytes(4)) is None  # not padding: another shape
