@@ -10,10 +10,18 @@ torque rows by the torque limit.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from walkman_locomotion.estimation.config import EstimatorConfig
 from walkman_locomotion.exceptions import ConfigError
+
+
+def _one_per_name(label: str, names: tuple[str, ...], values: tuple[float, ...], kind: str,
+                  ok: Callable[[float], bool]) -> None:
+    """Reject `values` unless there is one `ok` value per name (`label`: the names' field)."""
+    if len(names) != len(values) or not all(ok(v) for v in values):
+        raise ConfigError(f"{label}={names}, values {values}: expected as many {kind} as names")
 
 
 def _positive(name: str, value: float, strict: bool = False) -> None:
@@ -141,10 +149,8 @@ class WbcQpConfig:
         ):
             _positive(name, getattr(self, name))
         _positive("w_regularization", self.w_regularization, strict=True)
-        if len(self.torque_weight_joints) != len(self.torque_weights) or not all(
-                math.isfinite(w) and w >= 0.0 for w in self.torque_weights):
-            raise ConfigError(f"torque_weight_joints={self.torque_weight_joints}, torque_weights="
-                              f"{self.torque_weights}: expected as many weights >= 0 as names")
+        _one_per_name("torque_weight_joints", self.torque_weight_joints, self.torque_weights,
+                      "weights >= 0", lambda w: math.isfinite(w) and w >= 0.0)
         _positive("eps_abs", self.eps_abs, strict=True)
         if self.max_iterations < 1 or self.max_inner_iterations < 1:
             raise ConfigError(
@@ -207,10 +213,8 @@ class WbcConfig:
         _positive("stance_transition", self.stance_transition)
         _positive("sway_frequency", self.sway_frequency)
         _positive("sway_ramp", self.sway_ramp)
-        if len(self.posture_joints) != len(self.posture_angles) or not all(
-                math.isfinite(a) for a in self.posture_angles):
-            raise ConfigError(f"posture_joints={self.posture_joints}, posture_angles="
-                              f"{self.posture_angles}: expected as many finite angles as names")
+        _one_per_name("posture_joints", self.posture_joints, self.posture_angles,
+                      "finite angles", math.isfinite)
         if len(self.sway_amplitude) != 3 or not all(math.isfinite(a) for a in self.sway_amplitude):
             raise ConfigError(
                 f"sway_amplitude={self.sway_amplitude}: expected three finite numbers [m]"

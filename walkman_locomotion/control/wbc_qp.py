@@ -53,9 +53,10 @@ from walkman_locomotion.control.tasks import (
     TaskContext,
     WbcTargets,
     per_joint,
+    with_joints,
 )
 from walkman_locomotion.control.wbc_config import WbcQpConfig
-from walkman_locomotion.exceptions import ConfigError, InfeasibleQP
+from walkman_locomotion.exceptions import InfeasibleQP
 from walkman_locomotion.model.robot_model import LOCAL, RobotModel
 from walkman_msgs_py import frames
 
@@ -146,12 +147,8 @@ class WbcQP:
         weights = per_joint(names, c.w_posture, c.w_upper_body, c.w_shoulders, *groups)
         kp = per_joint(names, c.posture_kp, c.upper_body_kp, c.posture_kp, *groups)
         kd = per_joint(names, c.posture_kd, c.upper_body_kd, c.posture_kd, *groups)
-        unknown = set(c.torque_weight_joints) - set(names)
-        if unknown:
-            raise ConfigError(f"torque_weight_joints {sorted(unknown)}: not joints of the model")
-        w_torque = np.full(len(names), c.w_torque)
-        for name, weight in zip(c.torque_weight_joints, c.torque_weights, strict=True):
-            w_torque[names.index(name)] = weight
+        w_torque = with_joints(names, np.full(len(names), c.w_torque), c.torque_weight_joints,
+                               c.torque_weights, "torque_weight_joints")
         tasks: tuple[Task, ...] = (
             CentroidalMomentumTask(
                 c.com_kp, c.com_kd, c.angular_momentum_kd, c.w_com, c.w_com_z, c.w_angular_momentum,

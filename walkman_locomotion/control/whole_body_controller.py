@@ -27,7 +27,7 @@ import walkman_description as wd
 from walkman_locomotion.control.contact_geometry import cop_world, zmp_of_world_wrenches
 from walkman_locomotion.control.joint_command import JointCommandIntegrator
 from walkman_locomotion.control.stance import StanceHold
-from walkman_locomotion.control.tasks import WbcTargets
+from walkman_locomotion.control.tasks import WbcTargets, with_joints
 from walkman_locomotion.control.wbc_config import WbcConfig
 from walkman_locomotion.control.wbc_qp import WbcQP, WbcSolution
 from walkman_locomotion.estimation.base_state import (
@@ -35,7 +35,7 @@ from walkman_locomotion.estimation.base_state import (
     BaseStateEstimator,
     quat_xyzw_to_matrix,
 )
-from walkman_locomotion.exceptions import ConfigError, InfeasibleQP, WalkmanError
+from walkman_locomotion.exceptions import InfeasibleQP, WalkmanError
 from walkman_locomotion.failure_log import FailureLog
 from walkman_locomotion.model.robot_model import RobotModel
 from walkman_msgs_py.records import (
@@ -93,10 +93,6 @@ class WholeBodyController:
         robot = RobotModel(model)
         rects = (wd.sole_rectangle("left", foot), wd.sole_rectangle("right", foot))
         posture = wd.standing_posture(config.variant)
-        unknown = set(config.posture_joints) - set(posture)
-        if unknown:
-            raise ConfigError(f"posture_joints {sorted(unknown)}: not joints of {config.variant}")
-        posture.update(zip(config.posture_joints, config.posture_angles, strict=True))
         self.config, self.robot = config, robot
         self.estimator = BaseStateEstimator(config.estimator, RobotModel(model), config.joint.dt)
         self.qp = WbcQP(config.qp, robot, rects)
@@ -108,7 +104,9 @@ class WholeBodyController:
         self.last_error = None
         left, right = (np.array([(r[0] + r[1]) / 2, (r[2] + r[3]) / 2, 0.0]) for r in rects)
         self._centers_local = (left, right)
-        self._q_posture = np.array([posture.get(n, 0.0) for n in robot.joint_names])
+        self._q_posture = with_joints(
+            robot.joint_names, np.array([posture.get(n, 0.0) for n in robot.joint_names]),
+            config.posture_joints, config.posture_angles, "posture_joints")
         self._failures = 0
         self._last_estimate: EstimatedStateRecord | None = None
         self._last_reference: LocomotionReferenceRecord | None = None

@@ -40,9 +40,10 @@ def _attribute_docs(doc: str) -> dict[str, str]:
     """Name -> text of a Google-style docstring's `Attributes:` section ("a, b: text" too)."""
     out: dict[str, str] = {}
     lines = doc.splitlines()
-    if "Attributes:" not in [line.strip() for line in lines]:
+    stripped = [line.strip() for line in lines]
+    if "Attributes:" not in stripped:
         return out
-    start = [line.strip() for line in lines].index("Attributes:") + 1
+    start = stripped.index("Attributes:") + 1
     entries: list[list[str]] = []
     indent = None
     for line in lines[start:]:

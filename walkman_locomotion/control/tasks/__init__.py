@@ -3,7 +3,7 @@
 from walkman_locomotion.control.tasks.cartesian import FootTask, OrientationTask
 from walkman_locomotion.control.tasks.centroidal import CentroidalMomentumTask
 from walkman_locomotion.control.tasks.force import ForceDistributionTask, distribute_by_distance
-from walkman_locomotion.control.tasks.posture import PostureTask, per_joint
+from walkman_locomotion.control.tasks.posture import PostureTask, per_joint, with_joints
 from walkman_locomotion.control.tasks.task import Task, TaskContext, WbcTargets
 from walkman_locomotion.control.tasks.torque import JointTorqueTask
 
@@ -19,4 +19,5 @@ __all__ = [
     "WbcTargets",
     "distribute_by_distance",
     "per_joint",
+    "with_joints",
 ]

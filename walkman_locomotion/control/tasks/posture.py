@@ -15,6 +15,7 @@ import math
 import numpy as np
 
 from walkman_locomotion.control.tasks.task import Task, TaskContext, WbcTargets
+from walkman_locomotion.exceptions import ConfigError
 
 
 def per_joint(
@@ -44,6 +45,24 @@ def per_joint(
         return default
 
     return np.array([value(n) for n in names], dtype=float)
+
+
+def with_joints(
+    names: tuple[str, ...], values: np.ndarray, joints: tuple[str, ...], new: tuple[float, ...],
+    what: str,
+) -> np.ndarray:
+    """`values` (one per name) with those of `joints` replaced by `new` (config overrides).
+
+    Raises:
+        ConfigError: a name of `joints` is not in `names` (`what` names the parameter).
+    """
+    unknown = set(joints) - set(names)
+    if unknown:
+        raise ConfigError(f"{what} {sorted(unknown)}: not joints of the model")
+    out = np.array(values, dtype=float)
+    for name, value in zip(joints, new, strict=True):
+        out[names.index(name)] = value
+    return out
 
 
 class PostureTask(Task):
