@@ -1,8 +1,8 @@
 """`walkman replay` over real DDS: record a synthetic run, replay it while recording again, compare.
 
 Processes: a synthetic publisher (this file, `publish`), the project's recorder node, the replay
-CLI, and a wall-clock recorder (this file, `wallrec`: log time = receive time, like rosbag2) that
-measures the replay's timing. Each test uses its own ROS domain (ids 101..232, locked).
+CLI, and a wall-clock recorder (this file, `wallrec`: log time = the middleware's receive time, like
+rosbag2) that measures the replay's timing. Each test uses its own ROS domain (ids 101..232, locked).
 
 Run as a script, this file is one of the helper processes:
     python test_replay.py publish --rate 500 --duration 2
@@ -106,6 +106,21 @@ def publish_main(argv: list[str]) -> int:
     return 0
 
 
+def _receive_time_writer(writer: mcap_io.RawWriter, name: str, type_name: str,
+                         schema: bytes) -> Callable[[bytes, dict], None]:
+    """A raw subscription callback that logs each message at the middleware's receive time.
+
+    As rosbag2 does: the time the DDS reader received the sample, not the time this Python process
+    got round to it (a busy 2-core machine keeps the callback waiting up to tens of ms, and that
+    delay is this recorder's, not the replay's).
+    """
+    def callback(data: bytes, info: dict) -> None:
+        t = info.get("received_timestamp") or time.time_ns()
+        writer.write(mcap_io.RawMessage(name, type_name, t, t, data, schema))
+
+    return callback
+
+
 def wallrec_main(argv: list[str]) -> int:
     """Record TOPIC=TYPE pairs raw with the receive wall time as log time, until SIGINT."""
     import rclpy
@@ -130,12 +145,9 @@ def wallrec_main(argv: list[str]) -> int:
         qos = QoSProfile(depth=1 if latched else 1000, reliability=profile.reliability,
                          durability=profile.durability)
 
-        def callback(data: bytes, name: str = name, type_name: str = type_name,
-                     schema: bytes = schema) -> None:
-            t = time.time_ns()
-            writer.write(mcap_io.RawMessage(name, type_name, t, t, data, schema))
-
-        node.create_subscription(message_class(type_name), name, callback, qos, raw=True)
+        node.create_subscription(message_class(type_name), name,
+                                 _receive_time_writer(writer, name, type_name, schema), qos,
+                                 raw=True)
     print(WALLREC_READY, flush=True)
     executor = rclpy.executors.SingleThreadedExecutor()
     executor.add_node(node)

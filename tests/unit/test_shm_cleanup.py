@@ -56,3 +56,20 @@ def test_walkman_shm_clean_prints_what_it_removed(tmp_path: Path, capsys) -> Non
     assert main(["shm-clean", "--dir", str(tmp_path)]) == 0
     out = capsys.readouterr().out
     assert f"removed {tmp_path / 'fastrtps_port7000'}" in out and not list(tmp_path.iterdir())
+
+
+def test_only_when_idle_removes_nothing_while_a_participant_lives(tmp_path: Path) -> None:
+    _segment(tmp_path, "port7000", age=60.0, mutex=True)  # a zombie
+    live = _segment(tmp_path, "port7411", age=60.0)
+    fd = os.open(live, os.O_RDONLY)
+    fcntl.flock(fd, fcntl.LOCK_SH)
+    try:
+        assert remove_zombie_segments(tmp_path, only_when_idle=True) == []
+    finally:
+        os.close(fd)
+    young = _segment(tmp_path, "feedbeef", age=0.0)  # starting now
+    assert remove_zombie_segments(tmp_path, only_when_idle=True) == []
+    os.utime(young, (time.time() - 60.0,) * 2)
+    os.utime(tmp_path / "fastrtps_feedbeef", (time.time() - 60.0,) * 2)
+    assert len(remove_zombie_segments(tmp_path, only_when_idle=True)) == 7  # all dead now
+    assert not list(tmp_path.iterdir())

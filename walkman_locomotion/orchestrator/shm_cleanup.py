@@ -10,8 +10,9 @@ in the wheels), and removes files left with no lock file at all (a port re-creat
 for a dead reader, a mutex of a removed port). Live processes' files are never touched: their
 lock is held.
 
-Only when no ROS 2 process is starting or running: `walkman shm-clean`, and the test suite at
-its start. Run automatically at every process-group start and after every killed node, it broke
+Only when no ROS 2 process is starting or running: `walkman shm-clean`, the test suite at its
+start, and after each test when no participant is alive (`only_when_idle`: every lock file on the
+machine unheld; the suite's kill tests make zombies mid-run). Run automatically at every process-group start and after every killed node, it broke
 CI: it held a zombie port's lock while a new participant took that port ("Failed init_port ...
 open_and_lock_file failed"), and a live process keeps its mapping of a port removed under it, so
 a new participant that reuses the port number never hears from it.
@@ -31,14 +32,49 @@ PREFIX = "fastrtps_"
 LOCK_SUFFIX = "_el"
 
 
-def remove_zombie_segments(directory: Path = SHM, min_age: float = 0.5) -> list[str]:
+def _held(lock_path: Path) -> bool:
+    """Whether a live process holds the flock of this lock file (a vanished file: no)."""
+    try:
+        fd = os.open(lock_path, os.O_RDONLY)
+    except OSError:
+        return False
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        return False
+    except OSError:
+        return True
+    finally:
+        os.close(fd)
+
+
+def live_participant_exists(directory: Path = SHM, min_age: float = 0.5) -> bool:
+    """Whether any Fast DDS process is alive (holds a lock) or may be starting (a young file)."""
+    now = time.time()
+    for path in directory.glob(f"{PREFIX}*"):
+        try:
+            if now - path.stat().st_mtime < min_age:
+                return True
+        except FileNotFoundError:
+            continue
+        if path.name.endswith(LOCK_SUFFIX) and _held(path):
+            return True
+    return False
+
+
+def remove_zombie_segments(
+    directory: Path = SHM, min_age: float = 0.5, only_when_idle: bool = False
+) -> list[str]:
     """Remove Fast DDS shared-memory files whose owner is gone; returns their names.
 
     Args:
         directory: where the segments are (/dev/shm).
         min_age: [s] lock files younger than this are left (a participant starting right now
             may not have taken its lock yet).
+        only_when_idle: remove nothing while any participant lives or is starting (see the
+            module docstring: a live one keeps its mappings of the removed files).
     """
+    if only_when_idle and live_participant_exists(directory, min_age):
+        return []
     removed: list[str] = []
     now = time.time()
     for lock_path in sorted(directory.glob(f"{PREFIX}*{LOCK_SUFFIX}")):
@@ -94,4 +130,4 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-__all__ = ["main", "remove_zombie_segments"]
+__all__ = ["live_participant_exists", "main", "remove_zombie_segments"]
