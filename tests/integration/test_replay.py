@@ -2,7 +2,8 @@
 
 Processes: a synthetic publisher (this file, `publish`), the project's recorder node, the replay
 CLI, and a wall-clock recorder (this file, `wallrec`: log time = the middleware's receive time, like
-rosbag2) that measures the replay's timing. Each test uses its own ROS domain (ids 101..232, locked).
+rosbag2) that measures the replay's timing. Each test uses its own ROS domain (ids 101..232, locked);
+the ones judging timing talk over UDP loopback, without shared memory (`loopback_group`).
 
 Run as a script, this file is one of the helper processes:
     python test_replay.py publish --rate 500 --duration 2
@@ -162,13 +163,24 @@ def wallrec_main(argv: list[str]) -> int:
 
 # ---------------------------------------------------------------- test helpers
 
+UDP_LOOPBACK_PROFILE = HERE.with_name("fastdds_udp_profile.xml")
+
+
 @contextlib.contextmanager
-def private_group(tmp_path: Path) -> Iterator[ProcessGroup]:
-    """A process group on a private ROS domain (101..232: walkman runs take 1..100)."""
+def private_group(tmp_path: Path, udp_loopback: bool = False) -> Iterator[ProcessGroup]:
+    """A process group on a private ROS domain (101..232: walkman runs take 1..100).
+
+    With `udp_loopback`, its processes talk over UDP on 127.0.0.1 only, without Fast DDS'
+    shared memory (fastdds_udp_profile.xml): for the tests that judge timing, which a
+    shared-memory port holding a killed or stopped process's listener stalls ~334 ms.
+    """
     from walkman_locomotion.orchestrator.processes import allocate_domain_id, node_environment
 
     domain, fd = allocate_domain_id(lo=101, hi=232)
     env = node_environment(domain, tmp_path / "ros_log")
+    if udp_loopback:  # LOCALHOST discovery would add the shared-memory transport back
+        env.pop("ROS_AUTOMATIC_DISCOVERY_RANGE", None)
+        env["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(UDP_LOOPBACK_PROFILE)
     env["PYTHONPATH"] = os.pathsep.join([str(HERE.parent), env.get("PYTHONPATH", "")])
     try:
         with ProcessGroup(tmp_path / "logs", env) as processes:
@@ -181,6 +193,13 @@ def private_group(tmp_path: Path) -> Iterator[ProcessGroup]:
 def group(tmp_path: Path) -> Iterator[ProcessGroup]:
     """The test's processes, on a private ROS domain; all stopped at the end."""
     with private_group(tmp_path) as processes:
+        yield processes
+
+
+@pytest.fixture
+def loopback_group(tmp_path: Path) -> Iterator[ProcessGroup]:
+    """`group` over UDP loopback, without shared memory (timing-judging tests)."""
+    with private_group(tmp_path, udp_loopback=True) as processes:
         yield processes
 
 
@@ -306,8 +325,9 @@ def clock_value(raw: mcap_io.RawMessage) -> float:
 
 @pytest.mark.integration
 @pytest.mark.slow
-def test_replay_republishes_bytes_counts_and_clock_timing(group: ProcessGroup,
+def test_replay_republishes_bytes_counts_and_clock_timing(loopback_group: ProcessGroup,
                                                           tmp_path: Path) -> None:
+    group = loopback_group
     original = tmp_path / "run.mcap"
     record_synthetic_run(group, original)
     recorded = by_topic(original)
@@ -357,9 +377,10 @@ def test_replay_republishes_bytes_counts_and_clock_timing(group: ProcessGroup,
 
 @pytest.mark.integration
 @pytest.mark.slow
-def test_replay_window_rate_and_topic_selection_on_log_timeline(group: ProcessGroup,
+def test_replay_window_rate_and_topic_selection_on_log_timeline(loopback_group: ProcessGroup,
                                                                 tmp_path: Path) -> None:
     """A rosbag2-like file (log time = receive time): topic selection, window, rate, log time."""
+    group = loopback_group
     original = tmp_path / "wall_run.mcap"
     record_synthetic_run(group, original, wall=True)
     first, _ = mcap_io.time_range(original)

@@ -6,7 +6,10 @@ replayed /tf is recorded as it comes) and a wall-clock recorder of /clock listen
 holds every topic of the first with the same message count and the same bytes, in the same order
 per topic; the replayed /clock is paced as recorded (each message within 5 ms of its schedule, p95,
 the constant transport latency removed; see test_replay.check_timing; after one middleware stall
-judged on a second replay).
+judged on a second replay). The replay and its recorders talk over UDP loopback, without shared
+memory (test_replay.loopback_group): the suite's killed and stopped nodes leave shared-memory
+listeners that stall a writer ~334 ms, a middleware matter the timing would report as the
+replay's.
 """
 
 from __future__ import annotations
@@ -21,12 +24,12 @@ import pytest
 from walkman_locomotion.orchestrator import mcap_io
 from walkman_locomotion.orchestrator.processes import NodeSpec
 
-from test_replay import (  # noqa: F401 - group: the fixture (private ROS domain)
+from test_replay import (  # noqa: F401 - loopback_group: the fixture (private ROS domain, UDP)
     PY,
     by_topic,
     check_timing,
-    group,
     judged_after_one_stall,
+    loopback_group,
     recorder_spec,
     timing_errors,
     timing_passes,
@@ -53,8 +56,9 @@ def stand_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def test_a_walkman_run_replays_into_the_same_recording(
-    stand_run: Path, group, tmp_path: Path  # noqa: F811
+    stand_run: Path, loopback_group, tmp_path: Path  # noqa: F811
 ) -> None:
+    group = loopback_group
     original = by_topic(stand_run)
     topics = sorted(original)
     sent_clock = np.array([mcap_io.stamp_ns(m)
