@@ -150,6 +150,9 @@ def test_touch_down_reanchors_the_plan_on_the_measured_sole():
     # the CoM height follows the higher stance within the next step (eq. 3.9 profile)
     targets += run(wpg, touch_down + 0.05, touch_down + 1.2)
     assert targets[-1].com_position[2] == pytest.approx(0.92 + 0.05, abs=1e-6)
+    # ... continuously: the re-anchored profile starts where the one in force was (no 2.5 cm
+    # jump to the soles' mean height at the touch-down); 5 cm in ~0.8 s is ~1.2 mm per 10 ms
+    assert np.max(np.abs(np.diff([t.com_position[2] for t in targets]))) < 2e-3
 
 
 def test_turning_command_turns_the_base():

@@ -200,6 +200,9 @@ class WbcConfig:
     # posture task reference: the standing posture, these joints [rad] replaced (straight legs)
     posture_joints: tuple[str, ...] = ()
     posture_angles: tuple[float, ...] = ()  # [rad] one per posture_joints name
+    # a swing foot that is descending and loaded (F/T contact) is a contact from then on: blind
+    # steps up land before the schedule's touch-down
+    early_touchdown: bool = False
     qp: WbcQpConfig = field(default_factory=WbcQpConfig)
     joint: JointCommandConfig = field(default_factory=JointCommandConfig)
     estimator: EstimatorConfig = field(default_factory=EstimatorConfig)

@@ -4,7 +4,8 @@ One tick, `WholeBodyController.command(readings, reference)` (then `report()`: d
 estimate, off the command's critical path; `step` does both):
 
 1. `BaseStateEstimator`: floating base from IMU + leg odometry, contacts from F/T (odom).
-2. `RobotModel.update` at the estimate, then `WbcQP.solve` for [q_ddot, lambda] and tau (5.5-5.19).
+2. (`early_touchdown`: a descending swing foot the F/T finds loaded is a contact.)
+   `RobotModel.update` at the estimate, then `WbcQP.solve` for [q_ddot, lambda] and tau (5.5-5.19).
 3. `JointCommandIntegrator`: tau_ref = tau, q_ref / v_ref integrated from q_ddot (App. A).
 
 Without a reference it holds the initial stance: the CoM over the centre of the two soles at its
@@ -25,6 +26,7 @@ import pinocchio as pin
 
 import walkman_description as wd
 from walkman_locomotion.control.contact_geometry import cop_world, zmp_of_world_wrenches
+from walkman_locomotion.control.early_touchdown import EarlyTouchdown
 from walkman_locomotion.control.joint_command import JointCommandIntegrator
 from walkman_locomotion.control.stance import StanceHold
 from walkman_locomotion.control.tasks import WbcTargets, with_joints
@@ -73,6 +75,7 @@ class WholeBodyController:
         qp: the whole-body QP.
         joint: the App. A command integrator.
         stance: what is held without a reference (set at the first tick).
+        early_touchdown: swing feet landed before their schedule (`config.early_touchdown`).
         last_solution: the last successful QP solution (None before).
         last_error: the last error caught (InfeasibleQP carries its problem), None before.
     """
@@ -83,6 +86,7 @@ class WholeBodyController:
     qp: WbcQP
     joint: JointCommandIntegrator
     stance: StanceHold | None
+    early_touchdown: EarlyTouchdown
     last_solution: WbcSolution | None
     last_error: WalkmanError | None
 
@@ -100,6 +104,7 @@ class WholeBodyController:
             config.joint, robot.joint_names, np.array(model.damping[6:])
         )
         self.stance = None
+        self.early_touchdown = EarlyTouchdown()
         self.last_solution = None
         self.last_error = None
         left, right = (np.array([(r[0] + r[1]) / 2, (r[2] + r[3]) / 2, 0.0]) for r in rects)
@@ -184,6 +189,8 @@ class WholeBodyController:
             self._last_targets = targets
         if targets is None:
             targets = self.stance.at(readings.t)
+        elif self.config.early_touchdown:
+            targets = self.early_touchdown.apply(targets, state.contact)
         self.robot.update(state.q, state.v)
         t1 = time.perf_counter()
         try:

@@ -42,11 +42,25 @@ class StepHeightProfile:
     schedule: ContactSchedule
     com_height: float
 
-    def __init__(self, schedule: ContactSchedule, com_height: float) -> None:
-        """Tabulate the blend segments (start, duration, from, to) of the ground height."""
+    def __init__(
+        self, schedule: ContactSchedule, com_height: float, ground_start: float | None = None
+    ) -> None:
+        """Tabulate the blend segments (start, duration, from, to) of the ground height.
+
+        Args:
+            schedule: the contact schedule.
+            com_height: CoM height above the ground [m].
+            ground_start: ground height at the schedule's start [m]: the previous profile's there,
+                so that a schedule re-anchored at a touch-down on a step (its soles at different
+                heights) continues it; None: the mean height of the first phase's soles.
+        """
         phases = schedule.phases
         first = phases[0]
-        z = float(np.mean([f.position[2] for f in first.feet if f is not None]))
+        z = (
+            float(np.mean([f.position[2] for f in first.feet if f is not None]))
+            if ground_start is None
+            else float(ground_start)
+        )
         segments = []
         for i, phase in enumerate(phases):
             if phase.support != Support.DOUBLE:
@@ -76,6 +90,10 @@ class StepHeightProfile:
         rate = 30.0 * s**2 * (1.0 - s) ** 2 / D
         acc = 60.0 * s * (1.0 - s) * (1.0 - 2.0 * s) / D**2
         return z, dz * rate, dz * acc
+
+    def ground_at(self, t: float) -> float:
+        """Ground height at t [m]."""
+        return self._ground_at(t)[0]
 
     def ground(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Ground height [m], its rate [m/s] and acceleration [m/s^2] at times t, (n,) each."""

@@ -160,7 +160,9 @@ class WalkingPatternGenerator:
         self._advance(t, soles)
         cfg = self.config
         if self._profile is None or self._profile.schedule is not self.schedule:
-            self._profile = StepHeightProfile(self.schedule, cfg.active_mpc.com_height)
+            start = (None if self._profile is None
+                     else self._profile.ground_at(self.schedule.phases[0].t_start))
+            self._profile = StepHeightProfile(self.schedule, cfg.active_mpc.com_height, start)
         profile = self._profile
         vref = None if self._command is None else rotation_2d(self._heading(t)) @ self._command[:2]
         options = {"nominal": self._nominal} if cfg.optimize_footsteps else {}

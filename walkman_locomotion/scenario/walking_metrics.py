@@ -57,11 +57,16 @@ def pelvis_displacement(
 ) -> float:
     """Ground-truth pelvis displacement from t = after to the end, in the start heading frame.
 
-    axis: 'x' (forward), 'y' (left) or 'norm' (horizontal distance).
+    axis: 'x' (forward), 'y' (left), 'norm' (horizontal distance) or 'z' (up: a climbed step).
     """
+    if axis not in ("x", "y", "norm", "z"):
+        raise MetricError(f"pelvis_displacement axis {axis!r}: expected 'x', 'y', 'norm' or 'z'")
+    if axis == "z":
+        z = [m.pose.pose.position.z for t, m in _require(run, GROUND_TRUTH) if t >= after]
+        if not z:
+            raise MetricError(f"no {GROUND_TRUTH} sample after t = {after} s")
+        return float(z[-1] - z[0])
     d = _displacement(run, after)
-    if axis not in ("x", "y", "norm"):
-        raise MetricError(f"pelvis_displacement axis {axis!r}: expected 'x', 'y' or 'norm'")
     return float(np.linalg.norm(d)) if axis == "norm" else float(d["xy".index(axis)])
 
 
