@@ -31,14 +31,24 @@ def run_scenario_cli(name: str, out: pathlib.Path, wall_limit: float = WALL_LIMI
 
 @pytest.fixture(scope="session")
 def scenario_runs(tmp_path_factory: pytest.TempPathFactory) -> dict:
-    """Cache: each scenario runs once per session however many tests (and modules) look at it."""
+    """Cache: each scenario runs once per session however many tests (and modules) look at it.
+
+    `get(name)` -> (exit code, summary, output tail); `get.folder(name)`: the run's folder.
+    """
     cache: dict[str, tuple[int, dict, str]] = {}
+    folders: dict[str, pathlib.Path] = {}
 
     def get(name: str) -> tuple[int, dict, str]:
         if name not in cache:
-            cache[name] = run_scenario_cli(name, tmp_path_factory.mktemp(name))
+            folders[name] = tmp_path_factory.mktemp(name)
+            cache[name] = run_scenario_cli(name, folders[name])
         return cache[name]
 
+    def folder(name: str) -> pathlib.Path:
+        get(name)
+        return folders[name]
+
+    get.folder = folder  # type: ignore[attr-defined]
     return get  # type: ignore[return-value]
 
 

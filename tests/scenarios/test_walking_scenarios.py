@@ -6,8 +6,9 @@ ground-truth travel and heading, touch-downs against their commands, the measure
 polygon, no foot slip or spin, rejected / clamped input in the planner's log. bad_commands also runs
 with NaN and infinite /cmd_vel values injected (a scenario file cannot hold them). The planners
 are in the lockstep, so a run is the same on any machine, loaded or not (checked by two short
-walks). Wall time on the 2-core development machine, loaded: ~1 min per scenario (RTF 0.15-0.25);
-11 min for this file.
+walks). blind_step_up climbs a 5 cm platform the planners do not know (early touch-downs). Wall
+time on the 2-core development machine, loaded: ~1 min per scenario (RTF 0.15-0.25); 12 min for
+this file.
 """
 
 from __future__ import annotations
@@ -41,6 +42,7 @@ SCENARIOS = [
     "footstep_plan",
     "bad_commands",
     "walk_push",
+    "blind_step_up",
 ]
 
 
@@ -119,6 +121,24 @@ def test_walk_forward_travels_and_stops(walking_runs) -> None:
     print(f"walk_forward: travel {travel['value']} m (2.4 commanded), {steps['value']} touch-downs")
     assert summary["fell"]["value"] is False
     assert travel["passed"] and steps["passed"]
+
+
+def test_blind_step_up_meets_the_platform_early_and_says_so(walking_runs) -> None:
+    """The planners think the ground is flat: the first up-step (left, lift-off at 5.0 s, touch-down
+    due at 6.45 s) meets the 5 cm platform a quarter of a second early; the wbc logs it and takes
+    the foot as a contact (early_touchdown). Every other sole lands within a few ticks of its
+    schedule: the flat steps, and the second up-step, planned on the landed first (§3.3.1)."""
+    walking_runs("blind_step_up")
+    log = (walking_runs.folder("blind_step_up") / "logs" / "wbc.log").read_text()
+    early = {}  # (side, t) -> s ahead of the schedule
+    for line in log.splitlines():
+        if "touched down" in line:
+            t = float(line.split("t=")[1].split(":")[0])
+            side = "left" if "left sole" in line else "right"
+            early[(side, t)] = float(line.split("touched down ")[1].split(" s")[0])
+    up = {k: v for k, v in early.items() if k[0] == "left" and 5.0 < k[1] < 6.45}
+    assert len(up) == 1 and 0.15 < next(iter(up.values())) < 0.45, early
+    assert all(v < 0.06 for k, v in early.items() if k not in up), early
 
 
 def test_bad_commands_rejects_nan_and_infinite_velocities(

@@ -21,8 +21,10 @@ def test_descending_loaded_swing_foot_is_a_contact_until_the_schedule_says_so() 
     assert early.apply(_targets(swing, -0.2), (False, True)).contact == swing  # not loaded yet
     assert early.apply(_targets(swing, +0.2), (True, True)).contact == swing  # lifting off: no
     assert early.apply(_targets(swing, -0.2), (True, True)).contact == (True, True)  # landed
+    assert early.new == [0]
     # latched for the rest of the swing, whatever the sensor and the reference do
     assert early.apply(_targets(swing, 0.0), (False, True)).contact == (True, True)
+    assert early.new == []  # announced once
     # the schedule's touch-down, then the next swing of that foot starts afresh
     assert early.apply(_targets((True, True), 0.0), (True, True)).contact == (True, True)
     assert early.apply(_targets(swing, 0.3), (False, True)).contact == swing

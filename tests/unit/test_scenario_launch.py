@@ -139,6 +139,16 @@ def test_commands_json_round_trips_into_a_schedule(scenario, tmp_path: pathlib.P
         ),
         ("sim_bridge: {noise: {qq: 0.1}}", "nodes.sim_bridge.noise.qq", "no such parameter"),
         ("sim_bridge: {seed: 1.5}", "nodes.sim_bridge.seed", "expected int"),
+        (  # the planners too: a misspelt walking parameter is not silently ignored
+            "mpc_planner: {walking: {swing_xy_fractoin: 0.8}}",
+            "nodes.mpc_planner.walking.swing_xy_fractoin",
+            "no such parameter",
+        ),
+        (
+            "footstep_planner: {footsteps: {max_step_forward: far}}",
+            "nodes.footstep_planner.footsteps.max_step_forward",
+            "expected float",
+        ),
     ],
 )
 def test_bad_node_parameters_fail_before_start(

@@ -65,3 +65,21 @@ def test_retarget_is_continuous_and_lands_at_rest_on_the_new_foothold():
     np.testing.assert_allclose(land.velocity, 0.0, atol=1e-9)
     np.testing.assert_allclose(land.acceleration, 0.0, atol=1e-7)
     assert moved.end.position[2] == pytest.approx(0.05)
+
+
+def test_xy_fraction_gets_over_the_foothold_first_then_comes_down_vertically():
+    """An early touch-down on a step the planner did not know lands where planned (§3.3.1)."""
+    swing = SwingTrajectory.plan(START, END, 1.0, 1.6, 0.06, xy_fraction=0.75)
+    over = swing.sample(1.45)  # 75 % of the swing: over the foothold, at rest horizontally
+    np.testing.assert_allclose(over.position[:2], END.position[:2], atol=1e-12)
+    assert over.yaw == pytest.approx(END.yaw)
+    np.testing.assert_allclose(over.velocity[:2], 0.0, atol=1e-10)
+    assert over.position[2] > END.position[2] + 0.02  # still above it
+    for t in (1.5, 1.55):  # then straight down
+        p = swing.sample(t)
+        np.testing.assert_allclose(p.position[:2], END.position[:2], atol=1e-12)
+        assert p.velocity[2] < 0.0
+    full = SwingTrajectory.plan(START, END, 1.0, 1.6, 0.06)
+    assert swing.sample(1.3).position[2] == pytest.approx(full.sample(1.3).position[2])  # same z
+    moved = swing.retarget(FootPose(np.array([0.2, -0.3, 0.0]), 0.2), 1.2)  # before 75 %: kept
+    np.testing.assert_allclose(moved.sample(1.45).position[:2], [0.2, -0.3], atol=1e-12)

@@ -10,11 +10,8 @@ touch-down makes it one.
 from __future__ import annotations
 
 import dataclasses
-import logging
 
 from walkman_locomotion.control.tasks import WbcTargets
-
-_log = logging.getLogger(__name__)
 
 
 class EarlyTouchdown:
@@ -22,11 +19,13 @@ class EarlyTouchdown:
 
     Attributes:
         landed: (left, right) swing feet that touched down before their schedule.
+        new: the sides (0 left, 1 right) that landed early at the last `apply` (for a log line).
     """
 
     def __init__(self) -> None:
         """No foot landed early."""
         self.landed = [False, False]
+        self.new: list[int] = []
 
     def apply(self, targets: WbcTargets, sensed: tuple[bool, bool]) -> WbcTargets:
         """The targets with early-landed swing feet as contacts.
@@ -35,13 +34,13 @@ class EarlyTouchdown:
             targets: the tick's targets (contact flags of the schedule).
             sensed: (left, right) contact from the foot F/T sensors.
         """
-        landed = self.landed
+        landed, self.new = self.landed, []
         for i in (0, 1):
             if targets.contact[i]:
                 landed[i] = False
             elif sensed[i] and targets.feet[i].velocity[2] < 0.0 and not landed[i]:
                 landed[i] = True
-                _log.info("%s sole touched down before its schedule", ("left", "right")[i])
+                self.new.append(i)
         if not (landed[0] or landed[1]):
             return targets
         contact = (targets.contact[0] or landed[0], targets.contact[1] or landed[1])

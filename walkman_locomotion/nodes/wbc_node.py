@@ -135,6 +135,11 @@ class WbcNode(Node):
         command_msg = self._write_command(command)
         self._command_pub.publish(command_msg)
         self.tick_stats.stop()
+        for side in self.controller.early_touchdown.new:
+            early = "" if self._reference is None else f" {self._reference.contact_change_in:.3f} s"
+            self.get_logger().info(
+                f"t={readings.t:.3f}: {('left', 'right')[side]} sole touched down{early} before "
+                "its schedule (early_touchdown: a contact from now on)")
         diagnostics, estimate = self.controller.report()  # the robot has its command already
         self._answered = (seconds_to_nanoseconds(readings.t), command_msg)
         self._expected = seconds_to_nanoseconds(estimate.t)

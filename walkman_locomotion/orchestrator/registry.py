@@ -67,9 +67,12 @@ NODE_MODULES: dict[str, NodeEntry] = {
     "footstep_planner": NodeEntry(
         "walkman_locomotion.nodes.footstep_planner_node", ready_line=NODE_READY,
         use_sim_time=False,
+        config="walkman_locomotion.nodes.footstep_planner_node:FootstepPlannerNodeConfig,"
+        "walkman_locomotion.planning.footstep_sequencer:FootstepSequencerConfig",
     ),
     "mpc_planner": NodeEntry(
-        "walkman_locomotion.nodes.mpc_planner_node", ready_line=NODE_READY, use_sim_time=False
+        "walkman_locomotion.nodes.mpc_planner_node", ready_line=NODE_READY, use_sim_time=False,
+        config="walkman_locomotion.nodes.mpc_planner_node:MpcPlannerConfig",
     ),
     "forward_model_replanner": NodeEntry(
         "walkman_locomotion.nodes.forward_model_replanner_node",

@@ -1,9 +1,11 @@
 """Swing-foot trajectories from lift-off to touch-down.
 
 Horizontal position and yaw: quintics with zero velocity and acceleration at touch-down (and at
-lift-off, unless retargeted in flight, when they start from the current state). Height: a degree-6
-polynomial with zero velocity and acceleration at both ends and the apex `swing_height` above the
-higher end point at mid-swing.
+lift-off, unless retargeted in flight, when they start from the current state), over the first
+`xy_fraction` of the swing (1: all of it; less: the sole is over its foothold before the end and
+comes down vertically, so that an early touch-down on a step lands where planned). Height: a
+degree-6 polynomial with zero velocity and acceleration at both ends and the apex `swing_height`
+above the higher end point at mid-swing.
 """
 
 from __future__ import annotations
@@ -62,6 +64,7 @@ class SwingTrajectory:
         xy_yaw: quintic coefficients of (x, y, yaw) in τ = t - t_xy, (6, 3).
         t_xy: time origin of xy_yaw [s] (t_start, or the retarget time).
         z: sextic coefficients of z in τ = t - t_start, (7,).
+        t_xy_end: when the horizontal motion ends [s] (<= t_end).
     """
 
     t_start: float
@@ -72,10 +75,17 @@ class SwingTrajectory:
     xy_yaw: np.ndarray
     t_xy: float
     z: np.ndarray
+    t_xy_end: float
 
     @classmethod
     def plan(
-        cls, start: FootPose, end: FootPose, t_start: float, t_end: float, height: float
+        cls,
+        start: FootPose,
+        end: FootPose,
+        t_start: float,
+        t_end: float,
+        height: float,
+        xy_fraction: float = 1.0,
     ) -> SwingTrajectory:
         """Plan a swing at rest at both ends.
 
@@ -85,8 +95,10 @@ class SwingTrajectory:
             t_start: lift-off time [s].
             t_end: touch-down time [s], > t_start.
             height: apex clearance [m], >= 0.
+            xy_fraction: share of the swing the horizontal motion and yaw take, (0, 1].
         """
-        D = t_end - t_start
+        t_xy_end = t_start + xy_fraction * (t_end - t_start)
+        D = t_xy_end - t_start
         yaw_end = start.yaw + (end.yaw - start.yaw + np.pi) % (2.0 * np.pi) - np.pi
         a = np.array([start.position[0], start.position[1], start.yaw])
         b = np.array([end.position[0], end.position[1], yaw_end])
@@ -94,8 +106,8 @@ class SwingTrajectory:
             np.stack([a, np.zeros(3), np.zeros(3)]), np.stack([b, np.zeros(3), np.zeros(3)]), D
         )
         z0, z1 = float(start.position[2]), float(end.position[2])
-        z = apex_sextic(z0, z1, max(z0, z1) + height, D)
-        return cls(t_start, t_end, start, end, height, xy_yaw, t_start, z)
+        z = apex_sextic(z0, z1, max(z0, z1) + height, t_end - t_start)
+        return cls(t_start, t_end, start, end, height, xy_yaw, t_start, z, t_xy_end)
 
     def retarget(self, end: FootPose, t: float) -> SwingTrajectory:
         """The same swing landing at `end` (horizontally and in yaw), continuous at t.
@@ -107,7 +119,9 @@ class SwingTrajectory:
             t: retarget time [s], t_start <= t < t_end.
         """
         now = self.sample(t)
-        D = self.t_end - t
+        # the horizontal motion's end, unless (nearly) reached: then the rest of the swing
+        t_xy_end = self.t_xy_end if self.t_xy_end - t > 0.05 else self.t_end
+        D = t_xy_end - t
         yaw_end = now.yaw + (end.yaw - now.yaw + np.pi) % (2.0 * np.pi) - np.pi
         start = np.array(
             [
@@ -131,12 +145,13 @@ class SwingTrajectory:
             quintic(start, goal, D),
             t,
             self.z,
+            t_xy_end,
         )
 
     def sample(self, t: float) -> FootTrajectoryPoint:
         """Pose, velocity and acceleration at t (clamped to [t_start, t_end])."""
         t = min(max(float(t), self.t_start), self.t_end)
-        h = evaluate(self.xy_yaw, t - self.t_xy)  # (3 derivatives, x/y/yaw)
+        h = evaluate(self.xy_yaw, min(t, self.t_xy_end) - self.t_xy)  # (3 derivatives, x/y/yaw)
         z = evaluate(self.z, t - self.t_start)
         xyz = np.empty((3, 3))  # rows: position, velocity, acceleration
         xyz[:, :2], xyz[:, 2] = h[:, :2], z

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from walkman_locomotion.exceptions import ConfigError
 from walkman_locomotion.planning.contact_schedule import ContactSchedule, FootPose
 from walkman_locomotion.planning.footstep_mpc import FootstepMpc, FootstepMpcConfig
 from walkman_locomotion.planning.footsteps import (
@@ -43,6 +44,13 @@ class WalkingPatternConfig:
     replanning: ReplanningConfig = field(default_factory=ReplanningConfig)
     optimize_footsteps: bool = False  # use footstep_mpc instead of mpc
     retarget_margin: float = 0.0  # [m] a swing is retargeted when its foothold moves more
+    # share of each swing the sole takes to get over its foothold (then it comes down vertically)
+    swing_xy_fraction: float = 1.0
+
+    def __post_init__(self) -> None:
+        """Reject a swing_xy_fraction outside (0, 1]."""
+        if not 0.0 < self.swing_xy_fraction <= 1.0:
+            raise ConfigError(f"swing_xy_fraction={self.swing_xy_fraction}: expected in (0, 1]")
 
     @property
     def active_mpc(self) -> LipmMpcConfig:
@@ -257,7 +265,8 @@ class WalkingPatternGenerator:
             if self._swing is None and lift_off <= t:
                 start = self.schedule.phases[0].feet[step.side]
                 self._swing = SwingTrajectory.plan(
-                    start, step.pose, lift_off, touch_down, step.swing_height
+                    start, step.pose, lift_off, touch_down, step.swing_height,
+                    self.config.swing_xy_fraction,
                 )
                 self._events.append(
                     FootstepEvent(lift_off, STARTED, *self._meta[0], step.side, step.pose)
