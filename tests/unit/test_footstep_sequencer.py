@@ -321,3 +321,46 @@ def test_decision_instants_lie_half_a_period_off_the_grid() -> None:
            if decision_instant(t, prev, 0.1)]
     assert due == [0.05, 0.15, 0.25]  # (n + 1/2) * 0.1 s, each once
     assert all(decision_instant(t, t - 0.001, 0.0) for t in ticks)  # period 0: every tick
+
+
+def _late_walk(contact_delay: float | None) -> tuple[float, list, list, float]:
+    """One right step of a plan; its sole's contact comes `contact_delay` s after its touch-down
+    is due (None: contact not measured). Returns (due, sequencer statuses, generator events, the
+    generator's swing sole height 50 ms after due)."""
+    fc = FootstepConfig(half_foot_distance=0.181, late_touchdown_speed=0.4)  # depth 0.1: 0.25 s
+    seq = FootstepSequencer(FootstepSequencerConfig(footsteps=fc, start_delay=0.0))
+    soles = tuple(stance())
+    plan = seq.footsteps(_explicit([0.2]), 0.0, soles).plan
+    gen = WalkingPatternGenerator(WalkingPatternConfig(footsteps=fc), 0.0, *soles)
+    assert gen.set_footstep_plan([footstep_from_record(s, fc) for s in plan.steps], plan.t) == []
+    lift_off, due = seq._schedule.step_times(0)
+    com = np.zeros((3, 3))
+    com[0, 2] = 0.92
+    statuses, events, z_late = [], [], math.nan
+    for k in range(1, int(round((due + 0.6) / DT))):
+        t = round(k * DT, 9)
+        swinging = lift_off < t and (contact_delay is None or t < due + contact_delay)
+        contact = None if contact_delay is None else (True, not swinging)
+        statuses += [s for s in seq.update(t, soles, contact).statuses if s.status == COMPLETED]
+        target = gen.step(com, t, soles, contact)
+        events += [e for e in target.events if e.status == COMPLETED]
+        if abs(t - (due + 0.05)) < 1e-9:
+            z_late = float(target.feet[RIGHT].position[2])
+            assert target.contact == ((True, False) if contact_delay else (True, True))
+    return due, statuses, events, z_late
+
+
+def test_a_late_touch_down_waits_for_its_contact_in_both_planners() -> None:
+    """footsteps.late_touchdown_speed (blind steps down): a sole not in contact when its
+    touch-down is due goes on down at that speed; sequencer and MPC generator both land it when
+    its contact comes (at most depth / speed late), on the same tick."""
+    due, statuses, events, z_late = _late_walk(0.1)
+    assert [s.t for s in statuses] == [pytest.approx(due + 0.1)]
+    assert [e.t for e in events] == [pytest.approx(due + 0.1)]
+    assert z_late == pytest.approx(-0.4 * 0.05, abs=1e-6)  # 2 cm below its foothold
+    due, statuses, events, _ = _late_walk(1.0)  # no ground within 10 cm: lands at 0.25 s
+    assert [s.t for s in statuses] == [pytest.approx(due + 0.25)]
+    assert [e.t for e in events] == [pytest.approx(due + 0.25)]
+    due, statuses, events, z_late = _late_walk(None)  # contact not measured: on time
+    assert [s.t for s in statuses] == [pytest.approx(due)] == [e.t for e in events]
+    assert z_late == pytest.approx(0.0, abs=1e-9)

@@ -112,7 +112,7 @@ class FootstepPlannerNode(Node):
             return
         self.tick_stats.start()
         now = (estimate.t, soles_from_estimate(estimate))
-        updates = [self.sequencer.update(*now)]
+        updates = [self.sequencer.update(*now, tuple(estimate.contact))]
         landed = any(s.status == COMPLETED for s in updates[0].statuses)
         if inputs_due and (not walking or landed or self.node_config.decision_period <= 0.0):
             pending, self._pending = self._pending, []

@@ -123,7 +123,7 @@ class MpcPlannerNode(Node):
             self.generator = WalkingPatternGenerator(self.config.walking, estimate.t, *soles)
         try:
             com = np.stack([estimate.p_com, estimate.v_com, self._a_com])
-            target = self.generator.step(com, estimate.t, soles)
+            target = self.generator.step(com, estimate.t, soles, tuple(estimate.contact))
         except WalkmanError as error:  # the wbc keeps tracking the last reference
             self.get_logger().warning(f"t={estimate.t:.3f}: {error}", throttle_duration_sec=1.0)
             self._answer_again(estimate.t)

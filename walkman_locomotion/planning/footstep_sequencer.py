@@ -146,6 +146,7 @@ class FootstepSequencer:
         self._raw: VelocityCommandRecord | None = None
         self._offset = 0  # index of steps[0] in the published active plan
         self._started = False  # steps[0] has lifted off (STARTED sent)
+        self._late = False  # steps[0]'s touch-down is due and waits for its contact
         origin = FootPose(np.zeros(3))
         self._schedule = ContactSchedule.from_footsteps(
             0.0, origin, origin, (), fc.foot_rectangle, 0.0, fc.final_transfer_duration
@@ -213,8 +214,13 @@ class FootstepSequencer:
         self.command, self.explicit = VelocityCommandRecord(), True
         return self._activate(kept + steps, t)
 
-    def update(self, t: float, soles: tuple[FootPose, FootPose]) -> SequencerUpdate:
-        """Advance the timeline to t [s] with the measured (left, right) soles (odom)."""
+    def update(
+        self, t: float, soles: tuple[FootPose, FootPose],
+        contact: tuple[bool, bool] | None = None,
+    ) -> SequencerUpdate:
+        """Advance the timeline to t [s] with the measured (left, right) soles (odom) and contact
+        (F/T; a due touch-down waits for it with `footsteps.late_touchdown_speed`, the MPC
+        planner's rule, and then happens at t)."""
         if self.stance is None:
             self.t0, self.stance = t, soles
         statuses: list[FootstepStatusRecord] = []
@@ -227,6 +233,13 @@ class FootstepSequencer:
                 self._started = True
             if t < touch_down:
                 break
+            if self.config.footsteps.waits_for_contact(
+                touch_down, t, None if contact is None else contact[step.side]
+            ):
+                self._late = True
+                break
+            if self._late:  # it waited: it lands now (contact, or as deep as it goes)
+                touch_down, self._late = t, False
             landed = soles[step.side]
             statuses.append(status_record(touch_down, COMPLETED, self._offset, step, landed))
             stance = list(self.stance)

@@ -70,9 +70,29 @@ class FootstepConfig:
     max_swing_height: float = 0.25  # [m]
     max_step_height: float = 0.15  # [m] |z| difference between soles
     foot_rectangle: tuple[float, float, float, float] = (-0.16, 0.16, -0.08, 0.08)  # [m] left sole
+    # [m/s] a sole not in contact (F/T) when its touch-down is due goes on down at this speed and
+    # the touch-down waits for its contact (blind steps down; both planners); 0: on time always
+    late_touchdown_speed: float = 0.0
+    late_touchdown_depth: float = 0.10  # [m] at most this far below its foothold, then it lands
+
+    @property
+    def late_touchdown_wait(self) -> float:
+        """The longest a touch-down waits for its contact [s] (0: late touch-downs off)."""
+        speed = self.late_touchdown_speed
+        return self.late_touchdown_depth / speed if speed > 0.0 else 0.0
+
+    def waits_for_contact(self, due: float, t: float, in_contact: bool | None) -> bool:
+        """Whether a touch-down due at `due` [s] still waits at t >= due: its sole is measured
+        out of contact (None: not measured) and the longest wait has not passed."""
+        return in_contact is False and t < due + self.late_touchdown_wait
 
     def __post_init__(self) -> None:
         """Reject inconsistent values."""
+        if not (self.late_touchdown_speed >= 0.0 and self.late_touchdown_depth >= 0.0):
+            raise ConfigError(
+                f"late_touchdown_speed {self.late_touchdown_speed} and late_touchdown_depth "
+                f"{self.late_touchdown_depth} must be >= 0"
+            )
         positive = (
             "half_foot_distance",
             "swing_duration",

@@ -96,6 +96,7 @@ class WalkingPatternGenerator:
         self._events: list[FootstepEvent] = []
         self._nominal = np.zeros((0, 2))
         self._profile: StepHeightProfile | None = None
+        self._late_since: float | None = None  # a late touch-down's due time [s]
         self._rebuild([], [])
 
     # -- inputs ----------------------------------------------------------------------------------
@@ -153,7 +154,11 @@ class WalkingPatternGenerator:
     # -- the tick --------------------------------------------------------------------------------
 
     def step(
-        self, com_state: np.ndarray, t: float, soles: tuple[FootPose, FootPose] | None = None
+        self,
+        com_state: np.ndarray,
+        t: float,
+        soles: tuple[FootPose, FootPose] | None = None,
+        contact: tuple[bool, bool] | None = None,
     ) -> LocomotionTarget:
         """Advance to t and return the target.
 
@@ -161,11 +166,12 @@ class WalkingPatternGenerator:
             com_state: measured CoM [[c], [ċ], [c̈]] (3, 3), xyz columns, in the plan's frame.
             t: [s], non-decreasing.
             soles: measured (left, right) sole poses; used at touch-down to re-anchor the plan.
+            contact: measured (left, right) contact (F/T), for `footsteps.late_touchdown_speed`.
 
         Returns:
             The LocomotionTarget at t.
         """
-        self._advance(t, soles)
+        self._advance(t, soles, contact)
         cfg = self.config
         if self._profile is None or self._profile.schedule is not self.schedule:
             start = (None if self._profile is None
@@ -186,7 +192,7 @@ class WalkingPatternGenerator:
         for side in (LEFT, RIGHT):
             pose = phase.feet[side]
             if pose is None and self._swing is not None:
-                feet.append(self._swing.sample(t))
+                feet.append(self._lowered(self._swing.sample(t), t))
             else:
                 feet.append(
                     FootTrajectoryPoint.still(pose if pose is not None else self._anchor[1 + side])
@@ -257,11 +263,47 @@ class WalkingPatternGenerator:
             np.array([s.position[:2] for s in steps]).reshape(-1, 2) if nominal is None else nominal
         )
 
-    def _advance(self, t: float, soles: tuple[FootPose, FootPose] | None) -> None:
-        """Emit lift-off and touch-down events in (last_t, t]; re-anchor after each touch-down."""
+    def _lowered(self, point: FootTrajectoryPoint, t: float) -> FootTrajectoryPoint:
+        """A late swing sole (`footsteps.late_touchdown_speed`): below its foothold by the speed x
+        the time since its touch-down was due."""
+        if self._late_since is None or t <= self._late_since:
+            return point
+        fc = self.config.footsteps
+        depth = fc.late_touchdown_speed * (t - self._late_since)
+        speed = fc.late_touchdown_speed if depth < fc.late_touchdown_depth else 0.0
+        position = point.position - np.array([0.0, 0.0, min(depth, fc.late_touchdown_depth)])
+        velocity = np.array([point.velocity[0], point.velocity[1], -speed])
+        return replace(point, position=position, velocity=velocity)
+
+    def _late(self, step: Footstep, touch_down: float, t: float,
+              contact: tuple[bool, bool] | None) -> bool:
+        """Whether step 0's touch-down, due at `touch_down` <= t, waits for its contact: once, its
+        swing is stretched by the longest wait, so that the MPC keeps the CoM over the stance sole
+        meanwhile (the contact re-anchors the plan when it comes)."""
+        fc = self.config.footsteps
+        if self._late_since is not None or not fc.waits_for_contact(
+            touch_down, t, None if contact is None else contact[step.side]
+        ):
+            return False  # on time, or as deep as it goes: it lands
+        self._late_since = touch_down
+        steps = list(self.schedule.steps)
+        stretch = (t - touch_down) + fc.late_touchdown_wait
+        steps[0] = replace(step, swing_duration=step.swing_duration + stretch)
+        self._rebuild(steps, self._meta, self._nominal)
+        return True
+
+    def _advance(
+        self, t: float, soles: tuple[FootPose, FootPose] | None,
+        contact: tuple[bool, bool] | None = None,
+    ) -> None:
+        """Emit lift-off and touch-down events in (last_t, t]; re-anchor after each touch-down
+        (a late one, `footsteps.late_touchdown_speed`: when its contact comes, at t)."""
         while self.schedule.steps:
             lift_off, touch_down = self.schedule.step_times(0)
             step = self.schedule.steps[0]
+            if self._late_since is not None and contact is not None and contact[step.side]:
+                self._touch_down(step, t, soles)  # the late sole found the ground
+                continue
             if self._swing is None and lift_off <= t:
                 start = self.schedule.phases[0].feet[step.side]
                 self._swing = SwingTrajectory.plan(
@@ -271,7 +313,7 @@ class WalkingPatternGenerator:
                 self._events.append(
                     FootstepEvent(lift_off, STARTED, *self._meta[0], step.side, step.pose)
                 )
-            if touch_down > t:
+            if touch_down > t or self._late(step, touch_down, t, contact):
                 break
             self._touch_down(step, touch_down, soles)
         self._last_t = t
@@ -298,7 +340,7 @@ class WalkingPatternGenerator:
         _, left, right, _ = self._anchor
         left, right = (landed, right) if step.side == LEFT else (left, landed)
         self._anchor = (t_td, left, right, self.schedule.zmp_reference(t_td))
-        self._swing = None
+        self._swing, self._late_since = None, None
         meta = self._meta[1:]
         if self._command is not None and np.any(self._command != 0.0):
             rest = self._generator.generate(
