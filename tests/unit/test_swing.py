@@ -83,3 +83,9 @@ def test_xy_fraction_gets_over_the_foothold_first_then_comes_down_vertically():
     assert swing.sample(1.3).position[2] == pytest.approx(full.sample(1.3).position[2])  # same z
     moved = swing.retarget(FootPose(np.array([0.2, -0.3, 0.0]), 0.2), 1.2)  # before 75 %: kept
     np.testing.assert_allclose(moved.sample(1.45).position[:2], [0.2, -0.3], atol=1e-12)
+
+
+def test_retarget_after_the_swing_time_keeps_the_swing() -> None:
+    """No time left to move (a late touch-down waiting for its contact): nothing to retarget."""
+    swing = SwingTrajectory.plan(START, END, 1.0, 1.6, 0.06)
+    assert swing.retarget(FootPose(np.array([0.3, -0.2, 0.0]), 0.0), 1.7) is swing

@@ -116,8 +116,10 @@ class SwingTrajectory:
 
         Args:
             end: new touch-down pose (its z is ignored).
-            t: retarget time [s], t_start <= t < t_end.
+            t: retarget time [s], t_start <= t < t_end (later: no time left, the swing as is).
         """
+        if t >= self.t_end - 1e-3:  # e.g. a late touch-down waiting for its contact
+            return self
         now = self.sample(t)
         # the horizontal motion's end, unless (nearly) reached: then the rest of the swing
         t_xy_end = self.t_xy_end if self.t_xy_end - t > 0.05 else self.t_end
