@@ -163,7 +163,7 @@ def wallrec_main(argv: list[str]) -> int:
 
 # ---------------------------------------------------------------- test helpers
 
-UDP_LOOPBACK_PROFILE = HERE.with_name("fastdds_udp_profile.xml")
+UDP_LOOPBACK_PROFILE = HERE.parents[1] / "fastdds_udp_profile.xml"  # tests/
 
 
 @contextlib.contextmanager
@@ -171,7 +171,7 @@ def private_group(tmp_path: Path, udp_loopback: bool = False) -> Iterator[Proces
     """A process group on a private ROS domain (101..232: walkman runs take 1..100).
 
     With `udp_loopback`, its processes talk over UDP on 127.0.0.1 only, without Fast DDS'
-    shared memory (fastdds_udp_profile.xml): for the tests that judge timing, which a
+    shared memory (tests/fastdds_udp_profile.xml): for the tests that judge timing, which a
     shared-memory port holding a killed or stopped process's listener stalls ~334 ms.
     """
     from walkman_locomotion.orchestrator.processes import allocate_domain_id, node_environment

@@ -202,7 +202,10 @@ def run_driver_contract(driver_cmd: str, basetemp: Path) -> dict[str, tuple[str,
             "--basetemp", str(basetemp / "contract"), f"--junitxml={junit}",
         ],
         cwd=ROOT, capture_output=True, text=True, timeout=900,
-        env={**os.environ, "PYTHONUNBUFFERED": "1"},
+        # UDP loopback, no shared memory: the suite's killed nodes leave shared-memory listeners
+        # that stall a writer ~334 ms (the driver then damps: CI saw it once), a middleware
+        # matter, not the driver's (tests/fastdds_udp_profile.xml)
+        env={**os.environ, "PYTHONUNBUFFERED": "1", "WALKMAN_TEST_DDS": "udp_loopback"},
     )
     output = result.stdout[-6000:] + result.stderr[-2000:]
     assert junit.is_file(), output

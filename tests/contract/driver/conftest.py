@@ -12,6 +12,7 @@ from __future__ import annotations
 import gc
 import os
 import time
+from pathlib import Path
 from collections.abc import Iterator
 
 import numpy as np
@@ -93,9 +94,15 @@ def driver(
     tmp = tmp_path_factory.mktemp("driver")
     domain, lock_fd = allocate_domain_id(lo=101, hi=232)
     env = node_environment(domain, tmp / "ros_log")
-    saved = {k: os.environ.get(k) for k in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_LOCALHOST_ONLY")}
+    names = ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_LOCALHOST_ONLY", "FASTRTPS_DEFAULT_PROFILES_FILE")
+    saved = {k: os.environ.get(k) for k in names}
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"  # the probe discovers like the driver
     os.environ.pop("ROS_LOCALHOST_ONLY", None)
+    if os.environ.get("WALKMAN_TEST_DDS") == "udp_loopback":  # see tests/fastdds_udp_profile.xml
+        profile = str(Path(__file__).resolve().parents[2] / "fastdds_udp_profile.xml")
+        env.pop("ROS_AUTOMATIC_DISCOVERY_RANGE", None)
+        os.environ.pop("ROS_AUTOMATIC_DISCOVERY_RANGE", None)
+        env["FASTRTPS_DEFAULT_PROFILES_FILE"] = os.environ["FASTRTPS_DEFAULT_PROFILES_FILE"] = profile
     # The probe answers the driver from a thread of this process: a full garbage collection over
     # the recorded messages would stall it past the command timeout (and the driver would damp).
     gc_was_enabled = gc.isenabled()

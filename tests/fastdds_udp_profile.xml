@@ -1,7 +1,8 @@
 <?xml version="1.0" encoding="UTF-8" ?>
 <!--
   The graph's Fast DDS profile (walkman_msgs_py/fastdds_profile.xml) over UDP loopback only, for
-  the tests that judge a replay's timing (test_replay.py): Fast DDS' shared-memory transport
+  the tests that judge timing after the suite has killed nodes (test_replay.py's loopback_group,
+  the driver contract run by test_rigid_body_driver.py): Fast DDS' shared-memory transport
   stalls a writer ~334 ms when a port it writes to holds a listener of a killed or stopped
   process (the suite kills and SIGSTOPs nodes on purpose), which says nothing about the replay.
   Loopback only: the interface white list and unicast discovery through the initial peer
