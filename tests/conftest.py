@@ -20,6 +20,9 @@ def pytest_sessionstart(session) -> None:  # noqa: ANN001
     remove_zombie_segments()
 
 
+_ZOMBIES = pytest.StashKey[list]()  # (test id, files removed after it)
+
+
 @pytest.hookimpl(hookwrapper=True)
 def pytest_runtest_teardown(item, nextitem):  # noqa: ANN001, ANN201
     """After each test (its fixtures gone), remove the zombies its killed nodes left, if no
@@ -30,9 +33,6 @@ def pytest_runtest_teardown(item, nextitem):  # noqa: ANN001, ANN201
     removed = remove_zombie_segments(only_when_idle=True)
     if removed:
         item.config.stash.setdefault(_ZOMBIES, []).append((item.nodeid, len(removed)))
-
-
-_ZOMBIES = pytest.StashKey[list]()
 
 
 def pytest_terminal_summary(terminalreporter, exitstatus, config) -> None:  # noqa: ANN001

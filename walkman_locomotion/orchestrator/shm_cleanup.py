@@ -12,10 +12,11 @@ lock is held.
 
 Only when no ROS 2 process is starting or running: `walkman shm-clean`, the test suite at its
 start, and after each test when no participant is alive (`only_when_idle`: every lock file on the
-machine unheld; the suite's kill tests make zombies mid-run). Run automatically at every process-group start and after every killed node, it broke
-CI: it held a zombie port's lock while a new participant took that port ("Failed init_port ...
-open_and_lock_file failed"), and a live process keeps its mapping of a port removed under it, so
-a new participant that reuses the port number never hears from it.
+machine unheld; the suite's kill tests make zombies mid-run). Run automatically at every
+process-group start and after every killed node, it broke CI: it held a zombie port's lock while
+a new participant took that port ("Failed init_port ... open_and_lock_file failed"), and a live
+process keeps its mapping of a port removed under it, so a new participant that reuses the port
+number never hears from it.
 """
 
 from __future__ import annotations

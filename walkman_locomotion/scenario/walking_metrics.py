@@ -33,21 +33,22 @@ def _yaw(q: Any) -> float:
 
 
 def _pelvis(run: RunRecording, after: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Ground-truth pelvis from t >= after: (t (n,), xy (n, 2), unwrapped yaw (n,))."""
+    """Ground-truth pelvis from t >= after: (t (n,), xyz (n, 3), unwrapped yaw (n,))."""
     msgs = [(t, m) for t, m in _require(run, GROUND_TRUTH) if t >= after]
     if not msgs:
         raise MetricError(f"no {GROUND_TRUTH} sample after t = {after} s")
     t = np.array([m[0] for m in msgs])
-    xy = np.array([[m[1].pose.pose.position.x, m[1].pose.pose.position.y] for m in msgs])
+    p = [m[1].pose.pose.position for m in msgs]
+    xyz = np.array([[q.x, q.y, q.z] for q in p])
     yaw = np.unwrap([_yaw(m[1].pose.pose.orientation) for m in msgs])
-    return t, xy, yaw
+    return t, xyz, yaw
 
 
 def _displacement(run: RunRecording, after: float) -> np.ndarray:
     """Final minus start pelvis position in the start heading frame [m], (2,)."""
-    _, xy, yaw = _pelvis(run, after)
+    _, xyz, yaw = _pelvis(run, after)
     c, s = math.cos(yaw[0]), math.sin(yaw[0])
-    d = xy[-1] - xy[0]
+    d = xyz[-1, :2] - xyz[0, :2]
     return np.array([c * d[0] + s * d[1], -s * d[0] + c * d[1]])
 
 
@@ -62,10 +63,8 @@ def pelvis_displacement(
     if axis not in ("x", "y", "norm", "z"):
         raise MetricError(f"pelvis_displacement axis {axis!r}: expected 'x', 'y', 'norm' or 'z'")
     if axis == "z":
-        z = [m.pose.pose.position.z for t, m in _require(run, GROUND_TRUTH) if t >= after]
-        if not z:
-            raise MetricError(f"no {GROUND_TRUTH} sample after t = {after} s")
-        return float(z[-1] - z[0])
+        _, xyz, _ = _pelvis(run, after)
+        return float(xyz[-1, 2] - xyz[0, 2])
     d = _displacement(run, after)
     return float(np.linalg.norm(d)) if axis == "norm" else float(d["xy".index(axis)])
 
