@@ -203,6 +203,9 @@ class WbcConfig:
     # a swing foot that is descending and loaded (F/T contact) is a contact from then on: blind
     # steps up land before the schedule's touch-down
     early_touchdown: bool = False
+    # the QP's model update, assembly and solve in the compiled kernel (control/native/; the same
+    # problem and solution); the Python QP if False or if the kernel cannot be built
+    native: bool = True
     qp: WbcQpConfig = field(default_factory=WbcQpConfig)
     joint: JointCommandConfig = field(default_factory=JointCommandConfig)
     estimator: EstimatorConfig = field(default_factory=EstimatorConfig)

@@ -78,6 +78,7 @@ class WbcSolution:
         iterations: solver iterations.
         assembly_time, solve_time: [s].
         task_names, task_errors: per task, the norm of its tracking error.
+        dynamics_time: [s] of the model update inside `solve` (native kernel; 0: done before).
     """
 
     a: np.ndarray
@@ -88,6 +89,7 @@ class WbcSolution:
     solve_time: float
     task_names: tuple[str, ...]
     task_errors: np.ndarray
+    dynamics_time: float = 0.0
 
 
 class WbcQP:
@@ -217,6 +219,17 @@ class WbcQP:
             for k, task in enumerate(tasks)
         ]
 
+    # -- model ------------------------------------------------------------------------------------
+
+    def update_model(self, q: np.ndarray, v: np.ndarray) -> None:
+        """`RobotModel.update` at the tick's state, before `solve`."""
+        self.robot.update(q, v)
+
+    def soles(self) -> tuple[pin.SE3, pin.SE3]:
+        """T_world_sole of (l_sole, r_sole) at the last solve (valid until the next update)."""
+        oMf = self.robot.data.oMf  # noqa: N806
+        return oMf[self.sole_ids[0]], oMf[self.sole_ids[1]]
+
     # -- assembly ---------------------------------------------------------------------------------
 
     def _assemble(self, q: np.ndarray, v: np.ndarray, targets: WbcTargets) -> None:
@@ -318,10 +331,10 @@ class WbcQP:
     # -- solve ------------------------------------------------------------------------------------
 
     def solve(self, q: np.ndarray, v: np.ndarray, targets: WbcTargets) -> WbcSolution:
-        """Solve one tick at the state the robot model was last updated with.
+        """Solve one tick at the state the robot model was last updated with (`update_model`).
 
         Args:
-            q: configuration (nq,) (the one passed to `RobotModel.update`).
+            q: configuration (nq,) (the one passed to `update_model`).
             v: velocity (nv,).
             targets: task references and the contact set.
 

@@ -3,9 +3,11 @@
 One tick, `WholeBodyController.command(readings, reference)` (then `report()`: diagnostics and
 estimate, off the command's critical path; `step` does both):
 
-1. `BaseStateEstimator`: floating base from IMU + leg odometry, contacts from F/T (odom).
+1. `BaseStateEstimator`: floating base from IMU + leg odometry, contacts from F/T (odom)
+   (`config.native`: in the compiled kernel, `control/native/`, as step 2).
 2. (`early_touchdown`: a descending swing foot the F/T finds loaded is a contact.)
-   `RobotModel.update` at the estimate, then `WbcQP.solve` for [q_ddot, lambda] and tau (5.5-5.19).
+   `RobotModel.update` at the estimate, then `WbcQP.solve` for [q_ddot, lambda] and tau (5.5-5.19)
+   (`config.native`: both in the compiled kernel, `control/native/`, when it is built).
 3. `JointCommandIntegrator`: tau_ref = tau, q_ref / v_ref integrated from q_ddot (App. A).
 
 Without a reference it holds the initial stance: the CoM over the centre of the two soles at its
@@ -28,6 +30,9 @@ import walkman_description as wd
 from walkman_locomotion.control.contact_geometry import cop_world, zmp_of_world_wrenches
 from walkman_locomotion.control.early_touchdown import EarlyTouchdown
 from walkman_locomotion.control.joint_command import JointCommandIntegrator
+from walkman_locomotion.control.native import kernel as native_kernel
+from walkman_locomotion.control.native.estimator import NativeBaseStateEstimator
+from walkman_locomotion.control.native.qp import NativeWbcQP
 from walkman_locomotion.control.stance import StanceHold
 from walkman_locomotion.control.tasks import WbcTargets, with_joints
 from walkman_locomotion.control.wbc_config import WbcConfig
@@ -98,8 +103,17 @@ class WholeBodyController:
         rects = (wd.sole_rectangle("left", foot), wd.sole_rectangle("right", foot))
         posture = wd.standing_posture(config.variant)
         self.config, self.robot = config, robot
-        self.estimator = BaseStateEstimator(config.estimator, RobotModel(model), config.joint.dt)
-        self.qp = WbcQP(config.qp, robot, rects)
+        library = native_kernel.load() if config.native else None
+        self.estimator = (
+            BaseStateEstimator(config.estimator, RobotModel(model), config.joint.dt)
+            if library is None
+            else NativeBaseStateEstimator(
+                config.estimator, RobotModel(model), config.joint.dt, library)
+        )  # fmt: skip
+        self.qp = (
+            WbcQP(config.qp, robot, rects) if library is None
+            else NativeWbcQP(config.qp, robot, rects, library)
+        )  # fmt: skip
         self.joint = JointCommandIntegrator(
             config.joint, robot.joint_names, np.array(model.damping[6:])
         )
@@ -191,7 +205,7 @@ class WholeBodyController:
             targets = self.stance.at(readings.t)
         elif self.config.early_touchdown:
             targets = self.early_touchdown.apply(targets, state.contact)
-        self.robot.update(state.q, state.v)
+        self.qp.update_model(state.q, state.v)
         t1 = time.perf_counter()
         try:
             sol = self.qp.solve(state.q, state.v, targets)
@@ -207,7 +221,9 @@ class WholeBodyController:
         )
         if rejected:
             status, message = INPUT_REJECTED, "non-finite reference dropped"
-        self._pending = (readings.t, state, targets, sol, status, message, t1 - t0)
+        self._pending = (
+            readings.t, state, targets, sol, status, message, t1 - t0 + sol.dynamics_time
+        )  # fmt: skip
         return cmd
 
     def report(self) -> tuple[WbcDiagnosticsRecord, EstimatedStateRecord]:
@@ -221,8 +237,7 @@ class WholeBodyController:
         if isinstance(pending[0], WbcDiagnosticsRecord):  # a fallback tick: made by _fallback
             return pending  # type: ignore[return-value]
         t, state, targets, sol, status, message, dynamics_time = pending
-        oMf = self.robot.data.oMf  # noqa: N806 - valid until the next command()
-        T_l, T_r = oMf[self.qp.sole_ids[0]], oMf[self.qp.sole_ids[1]]  # noqa: N806
+        T_l, T_r = self.qp.soles()  # noqa: N806 - valid until the next command()
         origins = (T_l.translation, T_r.translation)
         w_meas, w_qp = state.wrenches, sol.wrenches
         # world axes, at the sole origins: rows f_meas, m_meas, f_qp, m_qp per foot

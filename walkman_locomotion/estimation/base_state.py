@@ -144,10 +144,15 @@ class BaseStateEstimator:
 
     def joints(self, readings: SensorReadings) -> tuple[np.ndarray, np.ndarray]:
         """Joint positions and velocities in model order."""
-        names = readings.joints.names
-        if names != self._names:
-            self._index, self._names = reorder(names, self.robot.joint_names), names
-        return readings.joints.q[self._index], readings.joints.v[self._index]
+        joints = readings.joints
+        names = joints.names
+        if names is not self._names and names != self._names:
+            index = reorder(names, self.robot.joint_names)
+            identity = len(index) == len(names) and bool(np.all(index == np.arange(len(names))))
+            self._index, self._names = (None if identity else index), names
+        if self._index is None:  # already in model order (the bridge's)
+            return joints.q, joints.v
+        return joints.q[self._index], joints.v[self._index]
 
     def step(self, readings: SensorReadings) -> BaseState:
         """Estimate the floating base at the readings' stamp.
