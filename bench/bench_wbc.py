@@ -2,9 +2,10 @@
 
 Runs WALK-MAN in MuJoCo under the whole-body controller (thesis §5.3) swaying its CoM 5 cm
 sideways at 0.5 Hz, times every `WholeBodyController.step` (wall clock and thread CPU time) and
-splits it into dynamics (estimator + Pinocchio), QP assembly and proxsuite update + solve. Then it
-replays the recorded QPs through proxsuite (built once, warm-started, as in the controller) and
-through a second solver from PyPI (daqp via qpsolvers, cold) and prints the ratio.
+splits it into dynamics (estimator + Pinocchio), QP assembly and proxsuite update + solve, for the
+compiled kernel (`wbc.native`, the default: control/native/) and for the Python QP it stands in
+for. Then it replays the recorded QPs through proxsuite (built once, warm-started, as in the
+controller) and through a second solver from PyPI (daqp via qpsolvers, cold) and prints the ratio.
 The simulator's own time is excluded. Figures are printed, not asserted.
 """
 
@@ -19,7 +20,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from machine import machine as _machine  # noqa: E402
-from machine import timing_noise  # noqa: E402
+from machine import stalls, timing_noise  # noqa: E402
 
 
 def machine() -> str:
@@ -34,7 +35,7 @@ def stats(samples: list[float]) -> str:
 
 
 def run_variant(
-    variant: str, duration: float, warmup: float, repeat: int = 3
+    variant: str, duration: float, warmup: float, repeat: int = 3, native: bool = True
 ) -> list[dict[str, np.ndarray]]:
     """Closed-loop sway; prints the tick timings and returns the QPs of the timed ticks.
 
@@ -50,7 +51,9 @@ def run_variant(
     from walkman_sim_bridge.simulator import MujocoSimulator
 
     sim = MujocoSimulator(SimConfig(variant=variant))
-    wbc = WholeBodyController(WbcConfig(variant=variant))
+    config = WbcConfig(variant=variant, native=native)
+    wbc = WholeBodyController(config)
+    kind = type(wbc.qp).__name__  # NativeWbcQP, or WbcQP (asked for, or no kernel built)
     readings = sim.reset()
     log: list[tuple[object, object]] = []  # (readings, reference) of every tick, for the replay
     for _ in range(int(round(wbc.config.stance_transition * 1000)) + 200):  # settle on the stance
@@ -101,8 +104,8 @@ def run_variant(
         readings = sim.step(command)
     nv, n_eq, n_in = wbc.robot.nv, wbc.qp.n_eq, wbc.qp.n_in
     print(
-        f"\n{variant}: nv={nv}, QP {wbc.qp.n_x} variables, {n_eq} equalities, {n_in} inequalities; "
-        f"{len(wall)} ticks, {failures} failed"
+        f"\n{variant}, {kind}: nv={nv}, QP {wbc.qp.n_x} variables, {n_eq} equalities, "
+        f"{n_in} inequalities; {len(wall)} ticks, {failures} failed"
     )
     rest = np.asarray(wall) - sum(np.asarray(samples) for samples in parts.values())
     print(f"  tick, state in -> command out (wall)  median / p99 [us]: {stats(wall)}")
@@ -115,7 +118,7 @@ def run_variant(
     # the other processes of a loaded machine inflate some runs, the best one is the code's figure
     best: list[float] | None = None
     for _ in range(repeat):
-        replay = WholeBodyController(WbcConfig(variant=variant))
+        replay = WholeBodyController(config)
         hot: list[float] = []
         for k, (r, ref) in enumerate(log):
             c0 = time.thread_time()
@@ -199,13 +202,20 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--warmup", type=float, default=0.5, help="untimed sim seconds before [s]")
     parser.add_argument("--repeat", type=int, default=3, help="replays of the recorded ticks")
     parser.add_argument("--no-solvers", action="store_true", help="skip the solver comparison")
+    parser.add_argument(
+        "--implementation", choices=("native", "python", "both"), default="both",
+        help="the compiled kernel, the Python QP, or both one after the other",
+    )
     args = parser.parse_args(argv)
     print(machine())
     print(timing_noise())
+    print(stalls())
     variants = ("lower_body", "full_body") if args.variant == "both" else (args.variant,)
     try:
+        kinds = (True, False) if args.implementation == "both" else (args.implementation == "native",)
         for variant in variants:
-            problems = run_variant(variant, args.duration, args.warmup, args.repeat)
+            for native in kinds:
+                problems = run_variant(variant, args.duration, args.warmup, args.repeat, native)
             if not args.no_solvers:
                 compare_solvers(problems)
     except KeyboardInterrupt:

@@ -44,3 +44,30 @@ def timing_noise(n: int = 3000) -> str:
     median, p99 = float(np.median(us)), float(np.percentile(us, 99))
     return (f"timing noise: a fixed workload takes {median:.0f} / {p99:.0f} us median / p99 "
             f"(p99 = {p99 / median:.1f} x median)")
+
+
+def stalls(seconds: float = 2.0, threshold: float = 50e-6) -> str:
+    """How often and how long this thread stops although it never waits: the machine's pauses.
+
+    A busy loop reads the clock; a gap over `threshold` is a pause of the (virtual) CPU. On a VM
+    they are invisible to the guest (no steal time), and a computation of length L is hit by one
+    with a probability of about L x rate: its p99 is then L plus a pause once that exceeds 1 %.
+    """
+    import time
+
+    end = time.perf_counter() + seconds
+    last, gaps = time.perf_counter(), []
+    while last < end:
+        now = time.perf_counter()
+        if now - last > threshold:
+            gaps.append(now - last)
+        last = now
+    if not gaps:
+        return f"machine pauses: none over {threshold * 1e6:.0f} us in {seconds:.0f} s"
+    gaps.sort()
+    rate = len(gaps) / seconds
+    return (f"machine pauses: {rate:.0f} /s over {threshold * 1e6:.0f} us (a busy thread, "
+            f"{seconds:.0f} s), median {gaps[len(gaps) // 2] * 1e6:.0f} us, "
+            f"p90 {gaps[int(0.9 * len(gaps))] * 1e6:.0f} us: a 100 us tick is hit "
+            f"{100 * rate * 100e-6:.1f} % of the time")
+

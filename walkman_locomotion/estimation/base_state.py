@@ -17,7 +17,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Callable
 
 import numpy as np
 import pinocchio as pin
@@ -44,23 +44,41 @@ def matrix_to_quat_xyzw(R: np.ndarray) -> np.ndarray:  # noqa: N803
     return np.array(quat.coeffs())
 
 
-@dataclass(frozen=True)
 class BaseState:
-    """The estimator's output at one tick.
+    """The estimator's output at one tick (read-only by convention, as a frozen record).
 
     Attributes:
         q: Pinocchio configuration in odom (nq,).
         v: Pinocchio velocity (nv,) (base twist in base_link).
         contact: (left, right) contact from the F/T sensors.
         wrenches: measured ground wrenches on the soles (2, 6) [N; N m], sole frames, at the origin.
-        record: the same as an EstimatedStateRecord (odom).
+        record: the same as an EstimatedStateRecord (odom); made when first read if the
+            estimator gave a `make_record` (it is not on the command's critical path).
     """
 
-    q: np.ndarray
-    v: np.ndarray
-    contact: tuple[bool, bool]
-    wrenches: np.ndarray
-    record: EstimatedStateRecord
+    __slots__ = ("q", "v", "contact", "wrenches", "_record", "_make_record")
+
+    def __init__(
+        self,
+        q: np.ndarray,
+        v: np.ndarray,
+        contact: tuple[bool, bool],
+        wrenches: np.ndarray,
+        record: EstimatedStateRecord | None = None,
+        make_record: Callable[[], EstimatedStateRecord] | None = None,
+    ) -> None:
+        """The state, and its record or how to make it (exactly one of the two)."""
+        if (record is None) == (make_record is None):
+            raise ValueError("BaseState takes a record or a make_record, not both or neither")
+        self.q, self.v, self.contact, self.wrenches = q, v, contact, wrenches
+        self._record, self._make_record = record, make_record
+
+    @property
+    def record(self) -> EstimatedStateRecord:
+        """The state as an EstimatedStateRecord (odom)."""
+        if self._record is None:
+            self._record = self._make_record()  # type: ignore[misc]
+        return self._record
 
 
 class BaseStateEstimator:

@@ -61,25 +61,29 @@ class NativeBaseStateEstimator(BaseStateEstimator):
             raise EstimationError(f"native estimator: {self._kernel.error}")
         robot = self.robot
         nq, nv = robot.nq, robot.nv
-        out = self._out.copy()  # the record's arrays: views of one copy
+        out = self._out.copy()  # the state's (and its record's) arrays: views of one copy
         contact = (bool(out[nq + nv]), bool(out[nq + nv + 1]))
         self.contacts.contact = contact
-        o = nq + nv + 14
-        record = EstimatedStateRecord(
-            readings.t,
-            Pose(out[o : o + 3], out[o + 3 : o + 7]),
-            out[o + 7 : o + 10],
-            out[o + 10 : o + 13],
-            out[o + 13 : o + 16],
-            out[o + 16 : o + 19],
-            (
-                Pose(out[o + 19 : o + 22], out[o + 22 : o + 26]),
-                Pose(out[o + 26 : o + 29], out[o + 29 : o + 33]),
-            ),
+        wrenches = out[nq + nv + 2 : nq + nv + 14].reshape(2, 6)
+        t = readings.t
+        return BaseState(
+            out[:nq], out[nq : nq + nv], contact, wrenches,
+            make_record=lambda: self._record(t, out[nq + nv + 14 :], contact),
+        )  # fmt: skip
+
+    @staticmethod
+    def _record(t: float, o: np.ndarray, contact: tuple[bool, bool]) -> EstimatedStateRecord:
+        """The record from the kernel's output after the wrenches (layout: wbc_kernel.cpp)."""
+        return EstimatedStateRecord(
+            t,
+            Pose(o[:3], o[3:7]),
+            o[7:10],
+            o[10:13],
+            o[13:16],
+            o[16:19],
+            (Pose(o[19:22], o[22:26]), Pose(o[26:29], o[29:33])),
             contact,
         )
-        wrenches = out[nq + nv + 2 : nq + nv + 14].reshape(2, 6)
-        return BaseState(out[:nq], out[nq : nq + nv], contact, wrenches, record)
 
 
 __all__ = ["NativeBaseStateEstimator"]
