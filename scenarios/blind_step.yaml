@@ -1,9 +1,3 @@
-# NOT PASSING YET (not in CI): it walks up and down without falling, but the stance sole on the
-# platform creeps 1.0-1.2 cm during the long step down (criterion 1 cm; tangential force only
-# ~0.06 f_z: MuJoCo's soft friction) and the measured ZMP leaves the two soles' hull by 0.7 mm
-# while they stand 5 cm apart in height (each sole's own CoP stays inside it). blind_step_up is
-# the passing half, in CI.
-#
 # Blind 5 cm step up and down (thesis §3.3.1: "blind 5 cm stair up and down"): the planners
 # assume flat ground (every footstep at z = 0) and track in the support-foot frame. A 5 cm
 # platform spans x = 0.60..1.00 m. WALK-MAN walks up to it (the feet side by side at x = 0.32:
@@ -24,6 +18,9 @@
 # - At each touch-down the planners re-anchor on the landed sole (measured: 5 cm up, then down),
 #   so the second foot's swing lands on the same level and the CoM height follows the support
 #   soles (eq. 3.9 profile, continued from the one in force).
+# - The long single support on the platform holds because the simulator's friction is Coulomb's
+#   cone with stiff friction (MJCF `cone="elliptic" impratio="10"`, walkman_description): with
+#   MuJoCo's default soft pyramid the stance sole crept 1.0-1.2 cm at 6 % of f_z.
 name: blind_step
 description: lower body steps blindly up and down a 5 cm platform (planners assume flat ground); no fall
 robot: {variant: lower_body}

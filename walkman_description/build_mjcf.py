@@ -119,8 +119,12 @@ def build_mjcf(tree: RobotTree, base_height: float = 0.0) -> str:
     root = ET.Element("mujoco", model=f"walkman_{tree.variant}")
     root.append(ET.Comment(HEADER))
     ET.SubElement(root, "compiler", angle="radian", autolimits="true", inertiafromgeom="false")
+    # Friction closer to Coulomb's: the elliptic cone (the pyramid is MuJoCo's approximation of
+    # it) and frictional impedance 10x the normal one (`impratio`; at MuJoCo's default 1 a loaded
+    # sole crept ~1 cm in a second under a tangential force of 6 % of f_z, far inside mu).
     ET.SubElement(
-        root, "option", timestep=fmt(TIMESTEP), integrator="implicitfast", gravity="0 0 -9.81"
+        root, "option", timestep=fmt(TIMESTEP), integrator="implicitfast", gravity="0 0 -9.81",
+        cone="elliptic", impratio="10",
     )
     _defaults(root)
     worldbody = ET.SubElement(root, "worldbody")

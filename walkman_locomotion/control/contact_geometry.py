@@ -2,8 +2,11 @@
 
 A sole wrench [f; m] is the ground's wrench on the foot in the sole frame at its origin; its CoP in
 the sole is (-m_y / f_z, m_x / f_z, 0). The ZMP of both feet is taken on the horizontal plane at the
-soles' mean height: with the total force f and moment tau about the world origin, the point p on
-that plane where the horizontal moment vanishes, tau_h(p) = 0.
+loaded soles' height (their origins' heights weighted by their normal forces: the stance sole's in
+single support, the common one on flat ground): with the total force f and moment tau about the
+world origin, the point p on that plane where the horizontal moment vanishes, tau_h(p) = 0. (At
+the soles' plain mean height a swinging foot 10 cm up moved the single-support ZMP off the stance
+foot's CoP by 5 cm x f_x / f_z.)
 """
 
 from __future__ import annotations
@@ -53,7 +56,7 @@ def cop_world(T: pin.SE3, wrench: np.ndarray) -> np.ndarray:  # noqa: N803
 
 
 def zmp_world(placements: tuple[pin.SE3, pin.SE3], wrenches: np.ndarray) -> np.ndarray:
-    """ZMP [m] (3,) of both soles' wrenches (2, 6) on the horizontal plane at their mean height."""
+    """ZMP [m] (3,) of both soles' wrenches (2, 6) on the horizontal plane of the loaded soles."""
     R_l, R_r = placements[0].rotation, placements[1].rotation  # noqa: N806
     world = (wrenches[0].reshape(2, 3).dot(R_l.T), wrenches[1].reshape(2, 3).dot(R_r.T))
     return zmp_of_world_wrenches(world, (placements[0].translation, placements[1].translation))
@@ -66,10 +69,11 @@ def zmp_of_world_wrenches(
     # a dozen products: plain floats (np.cross alone costs ~20 us, a numpy scalar op ~0.1 us)
     (f_l, m_l), (f_r, m_r) = world[0].tolist(), world[1].tolist()
     pl, pr = p[0].tolist(), p[1].tolist()
-    z0 = 0.5 * (pl[2] + pr[2])
     fz = f_l[2] + f_r[2]
     if fz < MIN_FZ:
-        return np.array([0.5 * (pl[0] + pr[0]), 0.5 * (pl[1] + pr[1]), z0])
+        return np.array([0.5 * (pl[0] + pr[0]), 0.5 * (pl[1] + pr[1]), 0.5 * (pl[2] + pr[2])])
+    load_l, load_r = max(f_l[2], 0.0), max(f_r[2], 0.0)  # the plane of the loaded soles
+    z0 = (load_l * pl[2] + load_r * pr[2]) / (load_l + load_r)
     # moment about the world origin: m + p x f
     tau_x = m_l[0] + m_r[0] + pl[1] * f_l[2] - pl[2] * f_l[1] + pr[1] * f_r[2] - pr[2] * f_r[1]
     tau_y = m_l[1] + m_r[1] + pl[2] * f_l[0] - pl[0] * f_l[2] + pr[2] * f_r[0] - pr[0] * f_r[2]
