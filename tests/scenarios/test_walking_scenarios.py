@@ -6,8 +6,8 @@ ground-truth travel and heading, touch-downs against their commands, the measure
 polygon, no foot slip or spin, rejected / clamped input in the planner's log. bad_commands also runs
 with NaN and infinite /cmd_vel values injected (a scenario file cannot hold them). The planners
 are in the lockstep, so a run is the same on any machine, loaded or not (checked by two short
-walks). blind_step climbs a 5 cm platform the planners do not know (early touch-downs) and steps
-down from it (late touch-downs; blind_step_up, its first half, is not run here). Wall
+walks). blind_step_up climbs a 5 cm platform the planners do not know (early touch-downs),
+blind_step climbs it and steps down from it (late touch-downs). Wall
 time on the 2-core development machine, loaded: ~1 min per scenario (RTF 0.15-0.25); 12 min for
 this file.
 """
@@ -43,6 +43,7 @@ SCENARIOS = [
     "footstep_plan",
     "bad_commands",
     "walk_push",
+    "blind_step_up",
     "blind_step",
 ]
 
@@ -124,14 +125,13 @@ def test_walk_forward_travels_and_stops(walking_runs) -> None:
     assert travel["passed"] and steps["passed"]
 
 
-def test_blind_step_meets_the_platform_early_and_says_so(walking_runs) -> None:
+def test_blind_step_up_meets_the_platform_early_and_says_so(walking_runs) -> None:
     """The planners think the ground is flat: the first up-step (left, lift-off at 5.0 s, touch-down
     due at 6.45 s) meets the 5 cm platform a quarter of a second early; the wbc logs it and takes
-    the foot as a contact (early_touchdown). No other sole lands early by more than a few ticks:
-    the flat steps, the second up-step, planned on the landed first (§3.3.1), and the down-steps
-    (late: they wait for their contact)."""
-    walking_runs("blind_step")
-    log = (walking_runs.folder("blind_step") / "logs" / "wbc.log").read_text()
+    the foot as a contact (early_touchdown). Every other sole lands within a few ticks of its
+    schedule: the flat steps, and the second up-step, planned on the landed first (§3.3.1)."""
+    walking_runs("blind_step_up")
+    log = (walking_runs.folder("blind_step_up") / "logs" / "wbc.log").read_text()
     early = {}  # (side, t) -> s ahead of the schedule
     for line in log.splitlines():
         if "touched down" in line:

@@ -30,7 +30,7 @@ class FootTask(Task):
         """side: records.LEFT/RIGHT; frame: sole frame id; gains [1/s^2], [1/s]; weight [-]."""
         self.name, self.dim, self.error = ("l_foot", "r_foot")[side], 6, 0.0
         self.side, self.frame, self.kp, self.kd = side, frame, kp, kd
-        self._sqrt_w = float(np.sqrt(weight))
+        self.sqrt_w = float(np.sqrt(weight))
         self._zero = False
 
     def fill(self, ctx: TaskContext, targets: WbcTargets, A: np.ndarray, b: np.ndarray) -> None:  # noqa: N803
@@ -43,7 +43,7 @@ class FootTask(Task):
             self.error = 0.0
             return
         self._zero = False
-        robot, nv, sw = ctx.robot, ctx.robot.nv, self._sqrt_w
+        robot, nv, sw = ctx.robot, ctx.robot.nv, self.sqrt_w
         target = targets.feet[self.side]
         T = robot.placement(self.frame)  # noqa: N806
         e = np.empty(6)
@@ -79,12 +79,12 @@ class OrientationTask(Task):
         """
         self.name, self.dim, self.error = name, 3, 0.0
         self.frame, self.kp, self.kd, self.on_base = frame, kp, kd, on_base
-        self._sqrt_w = float(np.sqrt(weight))
+        self.sqrt_w = float(np.sqrt(weight))
         self._zeroed = False
 
     def fill(self, ctx: TaskContext, targets: WbcTargets, A: np.ndarray, b: np.ndarray) -> None:  # noqa: N803
         """Rows J_ang q_ddot = kp log3(R_des R^T) - kd omega - J_dot_ang v (omega_des = 0)."""
-        robot, nv, sw = ctx.robot, ctx.robot.nv, self._sqrt_w
+        robot, nv, sw = ctx.robot, ctx.robot.nv, self.sqrt_w
         R = robot.data.oMf[self.frame].rotation  # noqa: N806
         e = pin.log3(targets.R_base.dot(R.T))
         if self.on_base:

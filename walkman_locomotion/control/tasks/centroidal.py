@@ -33,7 +33,7 @@ class CentroidalMomentumTask(Task):
         self.name, self.dim, self.error = "com", 6, 0.0
         self.kp, self.kd, self.kd_angular = kp, kd, kd_angular
         w_y = w_xy if w_y is None else w_y
-        self._sqrt_w = np.sqrt([w_xy, w_y, w_z, w_angular, w_angular, w_angular])
+        self.sqrt_w = np.sqrt([w_xy, w_y, w_z, w_angular, w_angular, w_angular])
         self._col: np.ndarray | None = None  # sqrt(w) / m, as a column
         self._ref = np.zeros(6)
         self.angular_momentum = np.zeros(3)
@@ -43,10 +43,10 @@ class CentroidalMomentumTask(Task):
         robot, nv = ctx.robot, ctx.robot.nv
         if self._col is None:  # the contact-wrench columns stay zero
             A[:] = 0.0
-            self._col = (self._sqrt_w / robot.mass)[:, None]
-            self._sw_m = self._sqrt_w / robot.mass
-            self._kd_L = -self.kd_angular * self._sqrt_w[3:] / robot.mass  # noqa: N806
-            self._w_list = self._sqrt_w[:3].tolist()
+            self._col = (self.sqrt_w / robot.mass)[:, None]
+            self._sw_m = self.sqrt_w / robot.mass
+            self._kd_L = -self.kd_angular * self.sqrt_w[3:] / robot.mass  # noqa: N806
+            self._w_list = self.sqrt_w[:3].tolist()
         # 3-vectors in plain floats: a numpy operation on them costs ~0.5 us, a float one ~0.05 us
         data, kp, kd = robot.data, self.kp, self.kd
         p_des, v_des, a_des = targets.p_com.tolist(), targets.v_com.tolist(), targets.a_com.tolist()

@@ -56,6 +56,7 @@ class ForceDistributionTask(Task):
         centers_local: sole rectangle centres in the sole frames [m].
         wrench_des: the desired wrenches (12,) [N, N m] (tangential entries 0: split rows).
         shares: (left, right) tangential shares s_i of the last fill.
+        sqrt_w_split: sqrt of the tangential split rows' weight.
     """
 
     def __init__(
@@ -72,9 +73,9 @@ class ForceDistributionTask(Task):
         self.centers_local = centers_local
         self.wrench_des = np.zeros(12)
         self.shares = (0.5, 0.5)
-        self._sqrt_w = float(np.sqrt(weight))
+        self.sqrt_w = float(np.sqrt(weight))
         w_t = weight if weight_tangential is None else weight_tangential
-        self._sqrt_w_split = float(np.sqrt(w_t))
+        self.sqrt_w_split = float(np.sqrt(w_t))
         # rows f_z, m of a foot from its sole's world z axis (R^T e_z = R[2]) and desired f_z:
         # [f_z; m] = f_z [R[2]_z; c x R[2]] = f_z X_c R[2]
         self._X_c = tuple(np.vstack((np.eye(3)[2:], pin.skew(c))) for c in centers_local)
@@ -91,7 +92,7 @@ class ForceDistributionTask(Task):
         robot, nv = ctx.robot, ctx.robot.nv
         if not self._weight:
             self._weight = weight = robot.mass * -robot.gravity[2]
-            self._scale, self._split = self._sqrt_w / weight, self._sqrt_w_split / weight
+            self._scale, self._split = self.sqrt_w / weight, self.sqrt_w_split / weight
             A[:] = 0.0
             A[:, nv : nv + 12] = self._scale * np.eye(12)
             b[:] = 0.0

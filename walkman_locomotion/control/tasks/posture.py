@@ -73,7 +73,7 @@ class PostureTask(Task):
         self.name, self.dim, self.error = "posture", len(weights), 0.0
         self.kp = np.broadcast_to(np.asarray(kp, dtype=float), (len(weights),)).copy()
         self.kd = np.broadcast_to(np.asarray(kd, dtype=float), (len(weights),)).copy()
-        self._sqrt_w = np.sqrt(np.asarray(weights, dtype=float))
+        self.sqrt_w = np.sqrt(np.asarray(weights, dtype=float))
         self._diag: tuple[np.ndarray, np.ndarray] | None = None
 
     def fill(self, ctx: TaskContext, targets: WbcTargets, A: np.ndarray, b: np.ndarray) -> None:  # noqa: N803
@@ -82,8 +82,8 @@ class PostureTask(Task):
         if self._diag is None:  # the rows are constant: written once (nobody else writes them)
             A[:] = 0.0
             self._diag = (np.arange(nj), 6 + np.arange(nj))
-            A[self._diag] = self._sqrt_w
-            self._kp_w, self._kd_w = self._sqrt_w * self.kp, -self._sqrt_w * self.kd
+            A[self._diag] = self.sqrt_w
+            self._kp_w, self._kd_w = self.sqrt_w * self.kp, -self.sqrt_w * self.kd
             self._e = np.zeros(nj)
         e = np.subtract(targets.q_posture, ctx.q[7:], out=self._e)
         np.multiply(self._kd_w, ctx.v[6:], out=b)  # sqrt(w) (kp e - kd v)

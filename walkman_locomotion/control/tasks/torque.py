@@ -14,18 +14,22 @@ from walkman_locomotion.control.tasks.task import Task, TaskContext, WbcTargets
 
 
 class JointTorqueTask(Task):
-    """One row per actuated joint; the affine torque map comes from the QP (TaskContext)."""
+    """One row per actuated joint; the affine torque map comes from the QP (TaskContext).
+
+    Attributes:
+        row_scale: sqrt(w) / tau_max per row (nj,).  tau_des: the desired torques [N m] (nj,).
+    """
 
     def __init__(self, tau_max: np.ndarray, weight: float | np.ndarray) -> None:
         """tau_max: (nj,) [N m]; weight [-], one or per joint (nj,)."""
         self.name, self.dim, self.error = "torque", len(tau_max), 0.0
-        self._scale = np.sqrt(weight) / np.maximum(np.asarray(tau_max, dtype=float), 1e-6)
-        self._col = self._scale[:, None]
+        self.row_scale = np.sqrt(weight) / np.maximum(np.asarray(tau_max, dtype=float), 1e-6)
+        self._col = self.row_scale[:, None]
         self.tau_des = np.zeros(len(tau_max))
 
     def fill(self, ctx: TaskContext, targets: WbcTargets, A: np.ndarray, b: np.ndarray) -> None:  # noqa: N803
         """Rows scale (tau_map X) = scale (tau_des - tau_bias)."""
-        s = self._scale
+        s = self.row_scale
         np.multiply(ctx.tau_map, self._col, out=A)
         np.subtract(self.tau_des, ctx.tau_bias, out=b)
         b *= s
