@@ -18,9 +18,10 @@
 # - At each touch-down the planners re-anchor on the landed sole (measured: 5 cm up, then down),
 #   so the second foot's swing lands on the same level and the CoM height follows the support
 #   soles (eq. 3.9 profile, continued from the one in force).
-# - Seen, not explained: here (late touch-downs on) the second up-step lands 0.25 s early too, as
-#   if the plan re-anchored 5 cm up at the first up-step's touch-down were not kept (in
-#   blind_step_up it lands on time); early_touchdown catches it.
+# - The wbc logs the second up-step as landing 0.25 s early (in blind_step_up: 0.03 s): it lands
+#   3 ms after its due time (8.150 s), so the MPC's generator waits for it and stretches the
+#   swing once by the longest wait (0.25 s), the contact comes 3 ms later and lands it; the wbc's
+#   "early" is against that stretched schedule (the same for the down-steps).
 # - The long single support on the platform holds because the simulator's friction is Coulomb's
 #   cone with stiff friction (MJCF `cone="elliptic" impratio="10"`, walkman_description): with
 #   MuJoCo's default soft pyramid the stance sole crept 1.0-1.2 cm at 6 % of f_z.
