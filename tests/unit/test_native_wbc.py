@@ -258,3 +258,17 @@ def test_native_controller_commands_what_the_python_one_does_in_the_loop(library
     finally:
         sim.close()
     assert worst < 1e-6, f"largest torque difference {worst} N m"
+
+
+def test_without_a_compiler_the_controller_says_so_and_runs_the_python_qp(
+    monkeypatch: pytest.MonkeyPatch, tmp_path, caplog  # noqa: ANN001
+) -> None:
+    monkeypatch.setattr(kernel, "compiler", lambda: None)
+    monkeypatch.setattr(kernel, "_LIBRARY", None)
+    monkeypatch.setattr(kernel, "_TRIED", False)
+    monkeypatch.setenv("WALKMAN_NATIVE_DIR", str(tmp_path))
+    with caplog.at_level("WARNING"):
+        controller = WholeBodyController(WbcConfig())
+    assert type(controller.qp) is WbcQP and type(controller.estimator) is BaseStateEstimator
+    assert "native WBC kernel unavailable, using the Python QP" in caplog.text
+    assert "no C++ compiler" in caplog.text

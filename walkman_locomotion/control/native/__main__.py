@@ -10,12 +10,12 @@ from walkman_locomotion.control.native.kernel import NativeBuildError, build, li
 
 def main() -> int:
     """Build unless built; print where. Exit 0 also without a compiler (the Python QP runs)."""
-    path = library_path()
-    if path.exists():
-        print(f"native WBC kernel: {path} (up to date)")
-        return 0
     t0 = time.monotonic()
     try:
+        path = library_path()
+        if path.exists():
+            print(f"native WBC kernel: {path} (up to date)")
+            return 0
         path = build(verbose=True)
     except NativeBuildError as exc:
         print(f"native WBC kernel NOT built, the controller will run the Python QP: {exc}")
