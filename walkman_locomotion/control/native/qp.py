@@ -70,7 +70,6 @@ class NativeWbcQP(WbcQP):
         self._tau = self._out[o + n_x : o + n_x + nj]
         self._errors = self._out[o + n_x + nj : o + n_x + nj + 7]
         self._poses = self._out[o + n_x + nj + 7 : o + n_x + nj + 31].reshape(2, 12)
-        self._com = self._out[o + n_x + nj + 31 : o + n_x + nj + 37]
 
     def _constants(self) -> dict[str, object]:
         """Every number the kernel needs, from the Python tasks and QP (named as the kernel)."""

@@ -23,7 +23,7 @@
 //   out: status, iterations, primal residual, dual residual,
 //        dynamics time, assembly time, solve time [s],
 //        x (nx), tau (nj), task errors (7),
-//        per sole: translation 3, rotation 9 (row-major), then CoM 3, CoM velocity 3
+//        per sole: translation 3, rotation 9 (row-major)
 #include <pinocchio/algorithm/center-of-mass.hpp>
 #include <pinocchio/algorithm/compute-all-terms.hpp>
 #include <pinocchio/algorithm/frames.hpp>
@@ -519,9 +519,6 @@ struct Kernel {
       translation = X.translation();
       rotation = X.rotation();
     }
-    Eigen::Map<Eigen::Vector3d> com(o), vcom(o + 3);
-    com = data.com[0];
-    vcom = data.vcom[0];
   }
 };
 
@@ -549,7 +546,7 @@ WBC_API void wbc_destroy(void* kernel) { delete static_cast<Kernel*>(kernel); }
 WBC_API void wbc_sizes(void* kernel, long* sizes) {
   const Kernel& k = *static_cast<Kernel*>(kernel);
   const long in = k.nq + k.nv + 18 + 2 * 19 + 2 + k.nj;
-  const long out = 7 + k.nx + k.nj + kTasks + 24 + 6;
+  const long out = 7 + k.nx + k.nj + kTasks + 24;
   const long est_in = 2 * k.nj + 19, est_out = k.nq + k.nv + 14 + 19 + 14;
   const long values[9] = {k.nq, k.nv, k.nx, k.neq, k.nin, in, out, est_in, est_out};
   std::memcpy(sizes, values, sizeof(values));
