@@ -10,7 +10,7 @@ from walkman_locomotion.planning.contact_schedule import ContactSchedule, FootPo
 from walkman_locomotion.planning.footsteps import FootstepConfig, FootstepGenerator
 from walkman_locomotion.planning.height_profile import StepHeightProfile
 from walkman_locomotion.planning.lipm_mpc import LipmMpc, LipmMpcConfig
-from walkman_locomotion.planning.mpc_qp import knot_polygons
+from walkman_locomotion.planning.mpc_qp import knot_polygons, make_dense_qp, solve
 from walkman_locomotion.planning.support_polygon import halfplanes, polygon_violation
 from walkman_msgs_py.records import LEFT, RIGHT
 
@@ -189,6 +189,25 @@ def test_solver_failure_raises_infeasible_qp_with_the_problem():
     with pytest.raises(InfeasibleQP) as info:
         mpc.step(np.array([[0.0, 0.0], [0.3, 0.2], [0.0, 0.0]]), 0.0, walk())
     assert {"H", "g", "C", "u", "status"} <= set(info.value.problem)
+
+
+def test_a_failed_solve_is_retried_from_scratch_not_from_its_result():
+    """A warm start from a failed result failed again (walk_push: every later MPC solve failed
+    after one false infeasibility); `solve` re-inits once from the unconstrained optimum."""
+    n = 4
+    H, C, free = np.eye(n), np.eye(n), np.full(n, 1e3)
+    qp = make_dense_qp(n, n, 1e-9, max_iter=1)
+    qp.init(H, np.full(n, -100.0), None, None, C, -free, np.full(n, 50.0))  # optimum on the bound
+    with pytest.raises(InfeasibleQP):  # one iteration is not enough for it
+        solve(qp, H, np.full(n, -100.0), C, -free, np.full(n, 50.0))
+    g = np.ones(n)  # then an easy problem: unconstrained optimum -1, feasible
+    qp.update(H=H, g=g, C=C, l=-free, u=free)
+    qp.solve()
+    assert qp.results.info.status.name != "PROXQP_SOLVED"  # warm from the failed result: fails
+    qp.update(H=H, g=g, C=C, l=-free, u=free)
+    x, status, _ = solve(qp, H, g, C, -free, free)
+    assert status == "solved"
+    np.testing.assert_allclose(x, -1.0, atol=1e-6)
 
 
 def _lipm_linear_zmp(c0, v0, p0, p1, omega, T, tau):

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from walkman_locomotion.exceptions import ConfigError
+from walkman_locomotion.exceptions import ConfigError, InfeasibleQP
 from walkman_locomotion.planning.contact_schedule import ContactSchedule, FootPose
 from walkman_locomotion.planning.footsteps import FootstepConfig, FootstepGenerator
 from walkman_locomotion.planning.lipm_mpc import LipmMpc, LipmMpcConfig
@@ -132,6 +132,30 @@ def test_receding_horizon_without_feedback_is_smooth():
     jerk = max(np.abs(r.plan.jerk[0]).max() for r in refs)
     # |Δc̈| over a tick is at most |jerk| dt: no jump at the re-planning instants
     assert np.max(np.abs(np.diff(acc, axis=0))) <= jerk * 0.005 * (1 + 1e-6)
+
+
+def test_a_plan_kept_past_its_horizon_holds_its_last_knot_at_rest(monkeypatch):
+    """MPC failing for longer than its horizon: the kept plan's end is held, not extrapolated."""
+    schedule = walk()
+    r = replanner()
+    run(r, schedule, 1.0)
+    plan = r.plan
+
+    def fail(*args, **kwargs):
+        raise InfeasibleQP("solver failure (test)")
+
+    monkeypatch.setattr(r.mpc, "step", fail)
+    pushed = r.desired(1.01)
+    pushed[0] += 0.05  # past the deadband: re-plans (and fails) every call
+    t_end = float(plan.t[-1])
+    for t in np.arange(1.01, t_end + 1.0, 0.01):
+        ref = r.step(pushed, float(t), schedule)
+        assert not ref.replanned and ref.plan is plan
+        if t >= t_end:
+            np.testing.assert_allclose(ref.position, plan.com_position[-1])
+            np.testing.assert_allclose([ref.velocity, ref.acceleration], 0.0)
+            np.testing.assert_allclose(ref.zmp, plan.com_position[-1])
+    np.testing.assert_allclose(r.desired(t_end - 1e-9), plan.knot_state(plan.t.size - 1), atol=1e-6)
 
 
 def test_config_is_validated():

@@ -35,10 +35,10 @@ from walkman_locomotion.planning.mpc_qp import (
     HeightProfile,
     MpcPlan,
     build_plan,
-    check_result,
     knot_gains,
     knot_phase_indices,
     make_dense_qp,
+    solve,
 )
 from walkman_locomotion.planning.support_polygon import MAX_EDGES, rotation_2d
 from walkman_msgs_py.records import LEFT, RIGHT
@@ -247,8 +247,7 @@ class FootstepMpc:
             self._initialized = True
         else:
             qp.update(H=H, g=g, C=C, l=lower, u=u)
-        qp.solve()
-        z, status, iterations = check_result(qp, dict(H=H, g=g, C=C, l=lower, u=u))
+        z, status, iterations = solve(qp, H, g, C, lower, u)
         jerk = z[: 2 * N].reshape(2, N).T
         dF = z[2 * N :].reshape(2, nF).T[: len(free)]
         nominal = np.array([schedule.steps[j].position[:2] for j in free]).reshape(-1, 2)

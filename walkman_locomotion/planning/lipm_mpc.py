@@ -33,10 +33,10 @@ from walkman_locomotion.planning.mpc_qp import (
     HeightProfile,
     MpcPlan,
     build_plan,
-    check_result,
     knot_gains,
     knot_polygons,
     make_dense_qp,
+    solve,
     zmp_constraint_bound,
     zmp_constraint_rows,
 )
@@ -201,13 +201,13 @@ class LipmMpc:
         self, H: np.ndarray | None, g: np.ndarray, C: np.ndarray, u: np.ndarray
     ) -> tuple[np.ndarray, str, int]:
         qp = self._qp
+        lower = np.full(len(u), -INACTIVE)
         if not self._initialized:
-            qp.init(self._H, g, None, None, C, np.full(len(u), -INACTIVE), u)
+            qp.init(self._H, g, None, None, C, lower, u)
             self._initialized = True
         else:
             qp.update(H=H, g=g, C=C, u=u)
-        qp.solve()
-        return check_result(qp, dict(H=self._H, g=g, C=C, u=u))
+        return solve(qp, self._H, g, C, lower, u)
 
 
 __all__ = ["HeightProfile", "LipmMpc", "LipmMpcConfig", "MpcPlan"]

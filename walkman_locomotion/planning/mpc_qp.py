@@ -148,6 +148,36 @@ def make_dense_qp(
     return qp
 
 
+def solve(
+    qp: proxsuite.proxqp.dense.QP,
+    H: np.ndarray,
+    g: np.ndarray,
+    C: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+) -> tuple[np.ndarray, str, int]:
+    """Solve an initialised / updated QP; on failure re-init and solve once from scratch.
+
+    A warm start from a failed solve's result fails again (seen on walk_push: one false
+    PRIMAL_INFEASIBLE, then every later solve of feasible problems failed after 1 iteration,
+    until the kept plan ran out). The retry starts from the unconstrained optimum.
+
+    Returns:
+        As `check_result`.
+
+    Raises:
+        InfeasibleQP: the retry failed too.
+    """
+    qp.solve()
+    if qp.results.info.status != proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED:
+        guess = qp.settings.initial_guess
+        qp.settings.initial_guess = INITIAL_GUESSES["equality_constrained"]
+        qp.init(H, g, None, None, C, lower, upper)  # in warm mode init keeps the failed result
+        qp.solve()
+        qp.settings.initial_guess = guess  # after the solve (solver_notes: segfault otherwise)
+    return check_result(qp, dict(H=H, g=g, C=C, l=lower, u=upper))
+
+
 def check_result(qp: proxsuite.proxqp.dense.QP, problem: dict) -> tuple[np.ndarray, str, int]:
     """Solution, status and iterations of a solved proxsuite QP.
 
@@ -208,6 +238,7 @@ __all__ = [
     "knot_polygons",
     "INITIAL_GUESSES",
     "make_dense_qp",
+    "solve",
     "zmp_constraint_bound",
     "zmp_constraint_rows",
 ]

@@ -132,13 +132,20 @@ class Replanner:
         self._next_replan = -np.inf
 
     def desired(self, t: float) -> np.ndarray:
-        """Desired state at t, (3, 2): the join quintic on its knot period, then the MPC cubics."""
+        """Desired state at t, (3, 2): the join quintic on its knot period, then the MPC cubics.
+
+        Past the plan's last knot (the MPC failed for a whole horizon) the reference holds the
+        last knot's position at rest: the last jerk extrapolated is a cubic running away, and a
+        robot tracking it falls.
+        """
         plan = self._plan
         if plan is None:
             raise InfeasibleQP("Replanner has no plan yet: call step() first")
         t0 = float(plan.t[0])
         if t < plan.t[1]:
             return evaluate(self._join, t - t0)
+        if t >= plan.t[-1]:
+            return np.stack([plan.com_position[-1], np.zeros(2), np.zeros(2)])
         # sample_jerk_trajectory on the one knot it needs (stacking all knots cost ~10 us a tick)
         k = knot_index(t0, plan.period, len(plan.jerk), t)
         knot = np.array([plan.com_position[k], plan.com_velocity[k], plan.com_acceleration[k]])
