@@ -119,13 +119,11 @@ def _skew_stack(r: np.ndarray) -> np.ndarray:
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Row-wise cross product of (k, 3) arrays (np.cross is slow on small arrays)."""
-    return np.column_stack(
-        [
-            a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1],
-            a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
-            a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0],
-        ]
-    )
+    c = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    c[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    c[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    c[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    return c
 
 
 def _ground_boxes(terrain: tuple) -> list[tuple[np.ndarray, np.ndarray, float]]:
@@ -207,7 +205,11 @@ class RigidBodySimulator:
         self._joint_damping = np.array(limits.damping)
         self._joint_diag = np.arange(6, model.nv)
         self._windows = [self._push_window(model, d, self._dt) for d in config.disturbances]
-        self._anchor = [np.full((len(s.offsets), 2), np.nan) for s in points]
+        # every contact point of every set in one batch (`_point_contacts`)
+        self._pt_set = np.concatenate([np.full(len(s.offsets), i) for i, s in enumerate(points)])
+        self._pt_offsets = np.vstack([s.offsets for s in points])
+        self._pt_radius = np.concatenate([np.full(len(s.offsets), s.radius) for s in points])
+        self._anchor = np.full((len(self._pt_set), 2), np.nan)  # tangential spring anchors
         self._cmd = np.zeros((5, n))  # q_ref, v_ref, tau_ref, kp, kd (driver order)
         self._reorder_cache: dict[tuple[str, ...], np.ndarray] = {}
         self._tau, self._ft, self._a = np.zeros(n), np.zeros((2, 6)), np.zeros(model.nv)
@@ -282,8 +284,7 @@ class RigidBodySimulator:
         weight = -GRAVITY[2] * sum(inertia.mass for inertia in self.model.inertias)
         q[2] -= clearance + weight / (8.0 * self.contact.stiffness)  # static spring deflection
         self.q, self.v = q, np.zeros(self._nv)
-        for anchor in self._anchor:
-            anchor[:] = np.nan
+        self._anchor[:] = np.nan
         hold = JointCommandRecord(
             0.0,
             self.joint_names,
@@ -349,27 +350,35 @@ class RigidBodySimulator:
             h = np.where(inside, np.maximum(h, centre[2] + half[2]), h)
         return h
 
-    def _point_contacts(self, index: int, v: np.ndarray) -> tuple | None:
-        """Penalty forces of one contact point set that push (module docstring), or None.
+    def _point_contacts(self, v: np.ndarray) -> tuple | None:
+        """Penalty forces of the contact points that push (module docstring), or None.
+
+        All points of all sets in one batch (per-set calls cost ~5 numpy calls a point set).
 
         Returns:
-            (J (k, 3, nv) point Jacobians, f (k, 3) forces [N] in world, k_c (k, 3) stiffness,
-            d_c (k, 3) damping per axis, p (k, 3) point positions, vel (k, 3) point velocities).
+            (set (k,) the point's set index, J (k, 3, nv) point Jacobians, f (k, 3) forces [N] in
+            world, k_c (k, 3) stiffness, d_c (k, 3) damping per axis, p (k, 3) point positions,
+            vel (k, 3) point velocities).
         """
-        cc, model, data = self.contact, self.model, self._data
-        points, anchor = self._points[index], self._anchor[index]
-        T = data.oMf[points.frame]
-        r = points.offsets @ T.rotation.T  # (k, 3) offsets, world axes
-        p = T.translation + r
-        depth = self._ground_height(p) + points.radius - p[:, 2]
+        cc, model, data, anchor = self.contact, self.model, self._data, self._anchor
+        placements = [data.oMf[s.frame] for s in self._points]
+        R = np.array([T.rotation for T in placements])[self._pt_set]
+        r = np.einsum("kij,kj->ki", R, self._pt_offsets)  # offsets, world axes
+        p = np.array([T.translation for T in placements])[self._pt_set] + r
+        depth = self._ground_height(p) + self._pt_radius - p[:, 2]
         touching = depth > 0.0
         anchor[~touching] = np.nan
         if not touching.any():
             return None
-        J6 = pin.getFrameJacobian(model, data, points.frame, LWA)
         idx = np.flatnonzero(touching)
-        J = J6[:3][None] - np.einsum("kij,jn->kin", _skew_stack(r[idx]), J6[3:])
-        vel = J @ v
+        sets = self._pt_set[idx]
+        frame_jacobians = {
+            i: pin.getFrameJacobian(model, data, self._points[i].frame, LWA)
+            for i in set(sets.tolist())
+        }
+        J6p = np.array([frame_jacobians[i] for i in sets.tolist()])  # (k, 6, nv)
+        J = J6p[:, :3] - np.matmul(_skew_stack(r[idx]), J6p[:, 3:])
+        vel = np.einsum("kin,n->ki", J, v)
         fn = cc.stiffness * depth[idx] - cc.damping * vel[:, 2]
         pushing = fn > 0.0
         anchor[idx[~pushing]] = np.nan
@@ -387,14 +396,16 @@ class RigidBodySimulator:
         if slip.any():  # Coulomb: the force is clamped, the anchor follows, no tangential stiffness
             ft[slip] *= (limit[slip] / norm[slip])[:, None]
             anchor[idx[slip]] = p[slip, :2] + ft[slip] / cc.tangential_stiffness
-        stick = np.where(slip, 0.0, 1.0)[:, None]
+        stick = np.where(slip, 0.0, 1.0)
         k_c = np.empty((len(idx), 3))
         d_c = np.empty((len(idx), 3))
-        k_c[:, :2], k_c[:, 2] = cc.tangential_stiffness * stick, cc.stiffness
-        d_c[:, :2], d_c[:, 2] = cc.tangential_damping * stick, cc.damping
+        k_c[:, 0] = k_c[:, 1] = cc.tangential_stiffness * stick
+        k_c[:, 2] = cc.stiffness
+        d_c[:, 0] = d_c[:, 1] = cc.tangential_damping * stick
+        d_c[:, 2] = cc.damping
         f = np.empty((len(idx), 3))
         f[:, :2], f[:, 2] = ft, fn
-        return J, f, k_c, d_c, p, vel
+        return self._pt_set[idx], J, f, k_c, d_c, p, vel
 
     def _physics(self) -> None:
         """One linearly implicit Euler step (see the module docstring)."""
@@ -426,16 +437,13 @@ class RigidBodySimulator:
         A[diag, diag] += dt * d_j + dt * dt * k_j
         Kv[6:] += k_j * vj
         # penalty contacts: sole corners (sets 0, 1 = left, right), knees, pelvis
-        contacts = []
-        for side in range(len(self._points)):
-            c = self._point_contacts(side, v)
-            if c is None:
-                continue
-            J, f, k_c, d_c, p, vel = c
-            F += np.einsum("kin,ki->n", J, f)
-            A += np.einsum("kin,ki,kim->nm", J, dt * d_c + dt * dt * k_c, J)
-            Kv += np.einsum("kin,ki->n", J, k_c * vel)
-            contacts.append((side, c))
+        contacts = self._point_contacts(v)
+        if contacts is not None:
+            _, J, f, k_c, d_c, p, vel = contacts
+            Jr = J.reshape(-1, self._nv)  # (3k, nv)
+            F += f.ravel() @ Jr
+            A += Jr.T @ ((dt * d_c + dt * dt * k_c).reshape(-1, 1) * Jr)
+            Kv += (k_c * vel).ravel() @ Jr
         # pushes, at the CoM of the body's joint
         for start, end, joint, lever, wrench in self._windows:
             if start <= self._physics_step < end:
@@ -447,15 +455,21 @@ class RigidBodySimulator:
         # effective joint torques and contact wrenches of the update (explicit + linear correction)
         self._tau = tau - np.where(free, kp * dt * v_new[6:] + kd * dv[6:], 0.0)
         self._ft[:] = 0.0
-        for side, (J, f, k_c, d_c, p, _) in contacts:
-            if side > RIGHT:
-                continue  # not a foot: no sensor
-            f_eff = f - k_c * (dt * (J @ v_new)) - d_c * (J @ dv)
+        if contacts is not None:
+            sets, J, f, k_c, d_c, p, _ = contacts
+            Jr = J.reshape(-1, self._nv)
+            f_eff = f - k_c * (dt * (Jr @ v_new)).reshape(-1, 3) - d_c * (Jr @ dv).reshape(-1, 3)
             f_eff[:, 2] = np.maximum(f_eff[:, 2], 0.0)
-            origin = data.oMf[self._frame[frames.FT_FRAMES[side]]]
-            R = origin.rotation
-            self._ft[side, :3] = R.T @ f_eff.sum(axis=0)
-            self._ft[side, 3:] = R.T @ _cross(p - origin.translation, f_eff).sum(axis=0)
+            foot = sets <= RIGHT  # the sole sets; the knees and the pelvis have no sensor
+            sets, f_eff, p = sets[foot], f_eff[foot], p[foot]
+            origins = [data.oMf[self._frame[name]] for name in frames.FT_FRAMES]
+            moments = _cross(p - np.array([o.translation for o in origins])[sets], f_eff)
+            for side in (LEFT, RIGHT):
+                on = sets == side
+                if on.any():
+                    R = origins[side].rotation
+                    self._ft[side, :3] = R.T @ f_eff[on].sum(axis=0)
+                    self._ft[side, 3:] = R.T @ moments[on].sum(axis=0)
         self.q = pin.integrate(model, q, v_new * dt)
         self.v = v_new
         self._a = dv / dt
