@@ -38,7 +38,7 @@ def _deserialize(data: bytes, type_name: str) -> Any:
 
 
 def _pose(v: np.ndarray) -> Pose:
-    return Pose(v[:3].copy(), v[3:7].copy())
+    return Pose(v[:3], v[3:7])
 
 
 class ReferenceWire:
@@ -60,16 +60,19 @@ class ReferenceWire:
         return self._template.write(values, seconds_to_nanoseconds(r.t))
 
     def from_cdr(self, data: bytes) -> LocomotionReferenceRecord:
-        """The record of serialized `data` (any frame: others go through `conversions`)."""
+        """The record of serialized `data` (any frame: others go through `conversions`).
+
+        Its arrays are views of one array of this message's values.
+        """
         v = self._template.read(data)
         if v is None:
             return cv.reference_from_ros(_deserialize(data, "walkman_msgs/msg/LocomotionReference"))
-        feet = tuple(FootTarget(_pose(v[o:o + 7]), v[o + 7:o + 13].copy(), v[o + 13:o + 19].copy())
+        feet = tuple(FootTarget(_pose(v[o:o + 7]), v[o + 7:o + 13], v[o + 13:o + 19])
                      for o in (16, 35))
         change = float(v[56])
         return LocomotionReferenceRecord(
-            stamp_seconds(data), v[0:3].copy(), v[3:6].copy(), v[6:9].copy(), v[9:12].copy(),
-            v[12:16].copy(), (feet[0], feet[1]), (bool(v[54]), bool(v[55])), change,
+            stamp_seconds(data), v[0:3], v[3:6], v[6:9], v[9:12],
+            v[12:16], (feet[0], feet[1]), (bool(v[54]), bool(v[55])), change,
             (bool(v[57]), bool(v[58])) if math.isfinite(change) else None)
 
 
@@ -90,13 +93,16 @@ class EstimatedStateWire:
         return self._template.write(values, seconds_to_nanoseconds(r.t))
 
     def from_cdr(self, data: bytes) -> EstimatedStateRecord:
-        """The record of serialized `data` (any frame: others go through `conversions`)."""
+        """The record of serialized `data` (any frame: others go through `conversions`).
+
+        Its arrays are views of one array of this message's values.
+        """
         v = self._template.read(data)
         if v is None:
             return cv.estimated_state_from_ros(_deserialize(data, "walkman_msgs/msg/EstimatedState"))
         return EstimatedStateRecord(
-            stamp_seconds(data), _pose(v[0:7]), v[7:10].copy(), v[10:13].copy(), v[13:16].copy(),
-            v[16:19].copy(), (_pose(v[19:26]), _pose(v[26:33])), (bool(v[33]), bool(v[34])))
+            stamp_seconds(data), _pose(v[0:7]), v[7:10], v[10:13], v[13:16],
+            v[16:19], (_pose(v[19:26]), _pose(v[26:33])), (bool(v[33]), bool(v[34])))
 
 
 class DiagnosticsWriter:

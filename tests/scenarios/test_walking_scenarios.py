@@ -3,13 +3,13 @@
 Every walking scenario runs through `walkman run` (each node its own process over DDS: sim bridge,
 wbc, footstep_planner, mpc_planner, scenario, recorder) and its criteria are measured on run.mcap:
 ground-truth travel and heading, touch-downs against their commands, the measured ZMP in the support
-polygon, no foot slip or spin, rejected / clamped input in the planner's log. bad_commands also runs
-with NaN and infinite /cmd_vel values injected (a scenario file cannot hold them). The planners
-are in the lockstep, so a run is the same on any machine, loaded or not (checked by two short
-walks). blind_step_up climbs a 5 cm platform the planners do not know (early touch-downs),
-blind_step climbs it and steps down from it (late touch-downs). Wall
-time on the 2-core development machine, loaded: ~1 min per scenario (RTF 0.15-0.25); 12 min for
-this file.
+polygon, no foot slip or spin, rejected / clamped input in the planner's log. bad_commands runs
+(once) with NaN and infinite /cmd_vel values injected too (a scenario file cannot hold them). The
+planners are in the lockstep, so a run is the same on any machine, loaded or not (checked by a
+short walk against the whole walk_forward run). blind_step_up climbs a 5 cm platform the planners
+do not know (early touch-downs), blind_step climbs it and steps down from it (late touch-downs).
+Wall time on the 2-core development machine: 30-60 s per scenario (RTF ~0.5); ~7 min for this
+file.
 """
 
 from __future__ import annotations
@@ -41,7 +41,6 @@ SCENARIOS = [
     "walk_sideways",
     "walk_arc",
     "footstep_plan",
-    "bad_commands",
     "walk_push",
     "blind_step_up",
     "blind_step",
@@ -75,25 +74,33 @@ def _joint_positions(path: pathlib.Path) -> tuple[np.ndarray, np.ndarray]:
     return np.array([r[0] for r in rows]), np.array([r[1] for r in rows])
 
 
-def test_two_lockstep_walks_give_the_same_joint_states(tmp_path: pathlib.Path) -> None:
+def test_two_lockstep_walks_give_the_same_joint_states(
+    tmp_path: pathlib.Path, walking_runs
+) -> None:
     """The planners are in the lockstep: a short walk is the same, tick for tick, in two runs.
 
-    walk_forward cut to 4 s (the command at 2 s, the first touch-down at 3.15 s): the wbc waits
-    for the reference of its previous estimate, the footstep planner takes inputs at fixed
-    instants and the MPC planner takes a re-made plan a fixed delay after its start, so neither the
-    machine's load nor the processes' timing changes what is simulated.
+    walk_forward cut to 4 s (the command at 2 s, the first touch-down at 3.15 s) against the first
+    4 s of the session's whole walk_forward run: the wbc waits for the reference of its previous
+    estimate, the footstep planner takes inputs at fixed instants and the MPC planner takes a
+    re-made plan a fixed delay after its start, so neither the machine's load nor the processes'
+    timing changes what is simulated.
     """
+    walking_runs("walk_forward")
+    whole = walking_runs.folder("walk_forward")
     base = load_scenario(ROOT / "scenarios" / "walk_forward.yaml")
     short = replace(base, duration=4.0, criteria=(Criterion("duration_reached", {}, min=1.0),))
+    summary = run_scenario(
+        short, tmp_path / "run", timeout=WALL_LIMIT, console=Console(stream=io.StringIO())
+    )
+    assert summary["status"] == "ok", summary.get("error")
     runs = []
-    for i in range(2):
-        summary = run_scenario(
-            short, tmp_path / f"run{i}", timeout=WALL_LIMIT, console=Console(stream=io.StringIO())
-        )
-        assert summary["status"] == "ok", summary.get("error")
-        runs.append(_joint_positions(tmp_path / f"run{i}" / "run.mcap"))
-        log = (tmp_path / f"run{i}" / "logs" / "wbc.log").read_text()
-        assert "no reference for the estimate" not in log  # no wall-clock fallback was taken
+    for folder in (whole, tmp_path / "run"):
+        t, q = _joint_positions(folder / "run.mcap")
+        runs.append((t[t <= 4.0 * 1e9], q[t <= 4.0 * 1e9]))
+        log = (folder / "logs" / "wbc.log").read_text().splitlines()
+        fallbacks = [line for line in log if "no reference for the estimate" in line
+                     and float(line.split("t=")[1].split(":")[0]) <= 4.0]
+        assert not fallbacks, fallbacks  # no wall-clock fallback was taken
     (ta, qa), (tb, qb) = runs
     common = np.intersect1d(ta, tb)  # tick 0 can be missed by a late-matching recorder
     assert common.size >= 3990
@@ -146,7 +153,11 @@ def test_blind_step_up_meets_the_platform_early_and_says_so(walking_runs) -> Non
 def test_bad_commands_rejects_nan_and_infinite_velocities(
     tmp_path: pathlib.Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    """bad_commands with NaN / inf /cmd_vel values injected mid-walk: each rejected with a log."""
+    """bad_commands with NaN / inf /cmd_vel values injected mid-walk: each rejected with a log.
+
+    Every criterion of scenarios/bad_commands.yaml is checked on this run too: it stands for the
+    plain run of the file (which would take another ~40 s of CI).
+    """
     path = os.pathsep.join(filter(None, [str(NODES_DIR), os.environ.get("PYTHONPATH")]))
     monkeypatch.setenv("PYTHONPATH", path)
     scenario = load_scenario(ROOT / "scenarios" / "bad_commands.yaml")

@@ -228,7 +228,8 @@ def test_native_estimator_rejects_non_finite_input_as_the_python_one(library) ->
 
 def test_native_controller_commands_what_the_python_one_does_in_the_loop(library) -> None:  # noqa: ANN001
     """The Python controller drives WALK-MAN in MuJoCo (stance, then a lateral CoM sway); the
-    native one, fed the same readings and references, answers with the same commands."""
+    native one, fed the same readings and references, answers with the same commands (its App. A
+    command integrated in the kernel)."""
     from walkman_sim_bridge.config import SimConfig
     from walkman_sim_bridge.simulator import MujocoSimulator
 
@@ -251,6 +252,8 @@ def test_native_controller_commands_what_the_python_one_does_in_the_loop(library
             assert d_got.status == d_expected.status == (0 if reference is not None else 2)
             worst = max(worst, float(np.abs(got.tau_ref - expected.tau_ref).max()))
             np.testing.assert_allclose(got.q_ref, expected.q_ref, atol=1e-9)
+            np.testing.assert_allclose(got.v_ref, expected.v_ref, atol=1e-9)
+            assert native.last_solution is not None and native.last_solution.command is not None
             np.testing.assert_allclose(e_got.p_com, e_expected.p_com, atol=1e-12)
             np.testing.assert_allclose(d_got.cop_left, d_expected.cop_left, atol=1e-9)
             np.testing.assert_allclose(d_got.zmp_desired, d_expected.zmp_desired, atol=1e-9)

@@ -34,6 +34,18 @@ def test_integrates_from_the_measured_state_by_default() -> None:
     assert cmd.t == 0.5 and cmd.names == NAMES
 
 
+def test_a_command_integrated_by_the_caller_is_taken_only_at_reset_gain_one() -> None:
+    """The compiled kernel integrates App. A itself (reset_gain 1); with memory the rule's own."""
+    q, v, a, tau = np.zeros(3), np.ones(3), np.full(3, 2.0), np.zeros(3)
+    given = (np.full(3, 7.0), np.full(3, 8.0), np.full(3, 9.0))
+    joint = JointCommandIntegrator(JointCommandConfig(dt=0.001), NAMES)
+    cmd = joint.command(0.0, q, v, a, tau, given)
+    assert cmd.q_ref is given[0] and cmd.v_ref is given[1] and cmd.tau_ref is given[2]
+    memory = JointCommandIntegrator(JointCommandConfig(dt=0.001, reset_gain=0.5), NAMES)
+    cmd = memory.command(0.0, q, v, a, tau, given)
+    np.testing.assert_allclose(cmd.v_ref, v + 0.001 * a)
+
+
 def test_reference_with_memory_tracks_the_integrated_motion_and_is_clipped() -> None:
     config = JointCommandConfig(dt=0.001, reset_gain=0.1, max_position_error=0.01)
     joint = JointCommandIntegrator(config, NAMES)

@@ -52,7 +52,8 @@ class JointCommandIntegrator:
         self._q_ref, self._v_ref = np.array(q, dtype=float), np.array(v, dtype=float)
 
     def command(
-        self, t: float, q: np.ndarray, v: np.ndarray, a: np.ndarray, tau: np.ndarray
+        self, t: float, q: np.ndarray, v: np.ndarray, a: np.ndarray, tau: np.ndarray,
+        integrated: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
     ) -> JointCommandRecord:
         """One tick's command.
 
@@ -62,11 +63,19 @@ class JointCommandIntegrator:
             v: measured joint velocities [rad/s], (n,).
             a: joint accelerations of the QP [rad/s^2], (n,).
             tau: joint torques of the QP [N m], (n,).
+            integrated: (q_ref, v_ref, tau_ref) this rule gives at reset_gain 1, computed by the
+                caller (the compiled kernel: `WbcSolution.command`); used only at reset_gain 1.
         """
         c = self.config
         if self._q_ref is None:
             self.reset(q, v)
         beta, dt = c.reset_gain, c.dt
+        if beta >= 1.0 and integrated is not None:
+            q_ref, v_ref, tau_ref = integrated
+            self._q_ref, self._v_ref = q_ref, v_ref
+            cmd = JointCommandRecord(t, self.names, q_ref, v_ref, tau_ref, self._kp, self._kd)
+            self._last = cmd
+            return cmd
         if beta >= 1.0:  # the thesis: integrate from the measured state
             q_ref = q + dt * v + (0.5 * dt * dt) * a
             v_ref = v + dt * a

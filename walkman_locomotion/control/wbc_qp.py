@@ -58,6 +58,7 @@ from walkman_locomotion.control.tasks import (
 from walkman_locomotion.control.wbc_config import WbcQpConfig
 from walkman_locomotion.exceptions import InfeasibleQP
 from walkman_locomotion.model.robot_model import LOCAL, RobotModel
+from walkman_locomotion.proxsuite_restart import solve_from_scratch
 from walkman_msgs_py import frames
 
 _INF = 1e20  # proxsuite's "no bound"
@@ -79,6 +80,8 @@ class WbcSolution:
         assembly_time, solve_time: [s].
         task_names, task_errors: per task, the norm of its tracking error.
         dynamics_time: [s] of the model update inside `solve` (native kernel; 0: done before).
+        command: (q_ref, v_ref, tau_ref) of App. A, when the solver integrated them (the native
+            kernel, `NativeWbcQP.integrate_command`), else None.
     """
 
     a: np.ndarray
@@ -90,6 +93,7 @@ class WbcSolution:
     task_names: tuple[str, ...]
     task_errors: np.ndarray
     dynamics_time: float = 0.0
+    command: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 
 
 class WbcQP:
@@ -400,16 +404,9 @@ class WbcQP:
         )
 
     def _solve_cold(self) -> None:
-        """init + solve from the equality-constrained initial guess, then warm again.
-
-        In warm-start mode `init` keeps the previous result as the starting point: a "cold"
-        retry from a failed tick's result failed again (seen walking on straight legs).
-        """
-        qp = self._qp
-        qp.settings.initial_guess = _COLD
-        qp.init(self._H, self._g, self._A, self._b, self._C, self._l, self._u)
-        qp.solve()
-        qp.settings.initial_guess = _WARM  # after the solve: there is a result to start from
+        """Solve from scratch (`proxsuite_restart`), then warm again."""
+        problem = (self._H, self._g, self._A, self._b, self._C, self._l, self._u)
+        solve_from_scratch(self._qp, problem, _WARM)
         self._initialised = True
 
     def multipliers(self) -> tuple[np.ndarray, np.ndarray]:

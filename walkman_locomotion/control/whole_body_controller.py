@@ -117,6 +117,8 @@ class WholeBodyController:
         self.joint = JointCommandIntegrator(
             config.joint, robot.joint_names, np.array(model.damping[6:])
         )
+        if isinstance(self.qp, NativeWbcQP) and config.joint.reset_gain >= 1.0:
+            self.qp.integrate_command(config.joint.dt, self.joint.damping)
         self.stance = None
         self.early_touchdown = EarlyTouchdown()
         self.last_solution = None
@@ -215,7 +217,8 @@ class WholeBodyController:
             return self._fallback(readings, QP_FAILED, str(exc), state)
         self._failures = 0
         self.last_solution = sol
-        cmd = self.joint.command(readings.t, state.q[7:], state.v[6:], sol.a[6:], sol.tau)
+        cmd = self.joint.command(readings.t, state.q[7:], state.v[6:], sol.a[6:], sol.tau,
+                                 sol.command)
         status, message = (
             (OK, "") if reference is not None else (NO_REFERENCE, "holding the initial stance")
         )

@@ -116,6 +116,7 @@ class LipmMpc:
         self.config = config
         self._qp = qp
         self._initialized = False
+        self._lower = np.full(MAX_EDGES * N, -INACTIVE)  # the ZMP rows are one-sided (C z <= u)
         self._K = K
         self._gammas = np.array([config.zmp_weight_x, config.zmp_weight_y])
         self._pred = prediction_matrices(config.knot_period, N, K)
@@ -200,8 +201,7 @@ class LipmMpc:
     def _solve(
         self, H: np.ndarray | None, g: np.ndarray, C: np.ndarray, u: np.ndarray
     ) -> tuple[np.ndarray, str, int]:
-        qp = self._qp
-        lower = np.full(len(u), -INACTIVE)
+        qp, lower = self._qp, self._lower
         if not self._initialized:
             qp.init(self._H, g, None, None, C, lower, u)
             self._initialized = True

@@ -16,6 +16,7 @@ from walkman_locomotion.exceptions import InfeasibleQP
 from walkman_locomotion.model.lipm import Prediction, zmp_gain
 from walkman_locomotion.planning.contact_schedule import ContactSchedule, Support
 from walkman_locomotion.planning.support_polygon import MAX_EDGES
+from walkman_locomotion.proxsuite_restart import solve_from_scratch
 
 DOUBLE = int(Support.DOUBLE)
 INACTIVE = 1e3  # [m] bound of padding rows, far beyond any ZMP but modest for proxsuite
@@ -170,11 +171,7 @@ def solve(
     """
     qp.solve()
     if qp.results.info.status != proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED:
-        guess = qp.settings.initial_guess
-        qp.settings.initial_guess = INITIAL_GUESSES["equality_constrained"]
-        qp.init(H, g, None, None, C, lower, upper)  # in warm mode init keeps the failed result
-        qp.solve()
-        qp.settings.initial_guess = guess  # after the solve (solver_notes: segfault otherwise)
+        solve_from_scratch(qp, (H, g, None, None, C, lower, upper), qp.settings.initial_guess)
     return check_result(qp, dict(H=H, g=g, C=C, l=lower, u=upper))
 
 

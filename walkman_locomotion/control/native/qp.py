@@ -10,7 +10,6 @@ solver's tolerance (tests/unit/test_native_wbc.py), about a quarter of its time 
 from __future__ import annotations
 
 import ctypes
-import math
 
 import numpy as np
 import pinocchio as pin
@@ -31,9 +30,12 @@ from walkman_locomotion.exceptions import InfeasibleQP
 from walkman_locomotion.model.robot_model import RobotModel
 
 _HEAD = 7  # status, iterations, primal and dual residual, dynamics, assembly and solve time
-_STATUS = (  # proxsuite's QPSolverOutput, in the C++ enum's order
-    "PROXQP_SOLVED", "PROXQP_MAX_ITER_REACHED", "PROXQP_PRIMAL_INFEASIBLE",
-    "PROXQP_SOLVED_CLOSEST_PRIMAL_FEASIBLE", "PROXQP_DUAL_INFEASIBLE", "PROXQP_NOT_RUN",
+_STATUS = (  # proxsuite's QPSolverOutput, in the C++ enum's order, then the kernel's kNotFinite
+    "QPSolverOutput.PROXQP_SOLVED", "QPSolverOutput.PROXQP_MAX_ITER_REACHED",
+    "QPSolverOutput.PROXQP_PRIMAL_INFEASIBLE",
+    "QPSolverOutput.PROXQP_SOLVED_CLOSEST_PRIMAL_FEASIBLE",
+    "QPSolverOutput.PROXQP_DUAL_INFEASIBLE", "QPSolverOutput.PROXQP_NOT_RUN",
+    "PROXQP_SOLVED to a non-finite solution",
 )  # fmt: skip
 
 
@@ -41,7 +43,8 @@ class NativeWbcQP(WbcQP):
     """`WbcQP` whose model update, assembly and solve run in the compiled kernel.
 
     `update_model` is a no-op (the kernel updates its own Pinocchio data in `solve`); the sole
-    placements of the last solve come from `soles`.
+    placements of the last solve come from `soles`. After `integrate_command` the kernel also
+    integrates App. A's command (`WbcSolution.command`).
     """
 
     def __init__(
@@ -65,11 +68,18 @@ class NativeWbcQP(WbcQP):
         self._out = np.zeros(n_out)
         self._in_ptr, self._out_ptr = self._in.ctypes.data, self._out.ctypes.data
         nj = robot.nj
-        o = _HEAD
-        self._x = self._out[o : o + n_x]
-        self._tau = self._out[o + n_x : o + n_x + nj]
-        self._errors = self._out[o + n_x + nj : o + n_x + nj + 7]
-        self._poses = self._out[o + n_x + nj + 7 : o + n_x + nj + 31].reshape(2, 12)
+        o = _HEAD + n_x + nj  # out: head, x, tau, task errors, sole poses, App. A command
+        self._poses = self._out[o + 7 : o + 31].reshape(2, 12)
+        self._integrates = False
+
+    def integrate_command(self, dt: float, damping: np.ndarray) -> None:
+        """From now on the kernel integrates App. A's command too (`WbcSolution.command`).
+
+        JointCommandIntegrator's rule at reset_gain 1: period dt [s], viscous damping
+        compensation [N m s/rad] (nj,).
+        """
+        self._kernel.set({"cmd_dt": dt, "cmd_damping": damping})
+        self._integrates = True
 
     def _constants(self) -> dict[str, object]:
         """Every number the kernel needs, from the Python tasks and QP (named as the kernel)."""
@@ -120,29 +130,32 @@ class NativeWbcQP(WbcQP):
              targets.contact, targets.q_posture), out=self._in)  # fmt: skip
         if self._kernel.tick(self._in_ptr, self._out_ptr):
             raise InfeasibleQP(f"native WBC kernel: {self._kernel.error}")
-        out = self._out
-        status, iterations = int(out[0]), int(out[1])
-        x = self._x.copy()  # the solution's arrays: views of one copy
-        if status != 0 or not math.isfinite(x.sum()):
-            name = _STATUS[status] if 0 <= status < len(_STATUS) else status
+        out = self._out.copy()  # the solution's arrays: views of one copy
+        status, iterations, dynamics_time, assembly_time, solve_time = out[[0, 1, 4, 5, 6]].tolist()
+        if status != 0:  # the kernel's status covers a non-finite x
+            code = int(status)
+            name = _STATUS[code] if 0 <= code < len(_STATUS) else code
             raise InfeasibleQP(
-                f"proxsuite status QPSolverOutput.{name} after {iterations} iterations "
+                f"proxsuite status {name} after {int(iterations)} iterations "
                 f"(primal residual {out[2]:.2e}, dual {out[3]:.2e}), contact {targets.contact}",
                 problem={key: value.copy() for key, value in self.problem.items()},
             )
-        nv = self.robot.nv
-        wrenches = x[nv:].reshape(2, 6)
+        nv, nj, o = self.robot.nv, self.robot.nj, _HEAD + self.n_x
+        wrenches = out[_HEAD + nv : o].reshape(2, 6)
         self._ctx.wrenches = wrenches
+        c = o + nj + 31  # the App. A command
         return WbcSolution(
-            a=x[:nv],
+            a=out[_HEAD : _HEAD + nv],
             wrenches=wrenches,
-            tau=self._tau.copy(),
-            iterations=iterations,
-            assembly_time=float(out[5]),
-            solve_time=float(out[6]),
+            tau=out[o : o + nj],
+            iterations=int(iterations),
+            assembly_time=assembly_time,
+            solve_time=solve_time,
             task_names=self._task_names,
-            task_errors=self._errors.copy(),
-            dynamics_time=float(out[4]),
+            task_errors=out[o + nj : o + nj + 7],
+            dynamics_time=dynamics_time,
+            command=(out[c : c + nj], out[c + nj : c + 2 * nj], out[c + 2 * nj : c + 3 * nj])
+            if self._integrates else None,
         )
 
     @property

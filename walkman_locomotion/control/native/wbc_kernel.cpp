@@ -20,10 +20,12 @@
 //   in:  q (nq), v (nv), p_com 3, v_com 3, a_com 3, R_base 9 (row-major),
 //        per foot (left, right): position 3, quaternion xyzw 4, twist 6, acceleration 6,
 //        contact 2 (0/1), q_posture nj
-//   out: status, iterations, primal residual, dual residual,
-//        dynamics time, assembly time, solve time [s],
+//   out: status (proxsuite's QPSolverOutput; kNotFinite: "solved" to a non-finite x), iterations,
+//        primal residual, dual residual, dynamics time, assembly time, solve time [s],
 //        x (nx), tau (nj), task errors (7),
-//        per sole: translation 3, rotation 9 (row-major)
+//        per sole: translation 3, rotation 9 (row-major),
+//        App. A command (joint_command.py at reset_gain 1; zeros unless `cmd_dt` is set):
+//        q_ref nj, v_ref nj, tau_ref nj
 #include <pinocchio/algorithm/center-of-mass.hpp>
 #include <pinocchio/algorithm/compute-all-terms.hpp>
 #include <pinocchio/algorithm/frames.hpp>
@@ -50,6 +52,7 @@ namespace pq = proxsuite::proxqp;
 constexpr double kInf = 1e20;  // proxsuite's "no bound" (as wbc_qp._INF)
 constexpr int kWrenchRows = 11;  // contact_geometry.WRENCH_ROWS
 constexpr int kTasks = 7;  // com, base, l_foot, r_foot, posture, force, torque
+constexpr double kNotFinite = 6.0;  // status: proxsuite solved, x not finite (after its enum)
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -455,6 +458,7 @@ struct Kernel {
 
   // -- solve (WbcQP.solve) -------------------------------------------------------------------
 
+  // from scratch after a failed warm solve (walkman_locomotion/proxsuite_restart.py)
   void solve_cold() {
     auto& qp = *solver;
     qp.settings.initial_guess = pq::InitialGuessStatus::EQUALITY_CONSTRAINED_INITIAL_GUESS;
@@ -494,7 +498,8 @@ struct Kernel {
     failed = !solved();
     const double t_solve = seconds_since(t2);
     const auto& info = qp.results.info;
-    out[0] = static_cast<double>(info.status);
+    const bool not_finite = failed && info.status == pq::QPSolverOutput::PROXQP_SOLVED;
+    out[0] = not_finite ? kNotFinite : static_cast<double>(info.status);
     out[1] = static_cast<double>(info.iter);
     out[2] = info.pri_res;
     out[3] = info.dua_res;
@@ -519,6 +524,28 @@ struct Kernel {
       translation = X.translation();
       rotation = X.rotation();
     }
+    command(q, v, tau_out, o);
+  }
+
+  // App. A (JointCommandIntegrator.command at reset_gain 1): q_ref, v_ref integrated over one
+  // period from the measured joints with the QP's q_ddot, tau_ref = tau + damping * q_dot.
+  void command(const Eigen::Map<const VectorXd>& q, const Eigen::Map<const VectorXd>& v,
+               const Eigen::Map<VectorXd>& tau, double* o) {
+    Eigen::Map<VectorXd> q_ref(o, nj), v_ref(o + nj, nj), tau_ref(o + 2 * nj, nj);
+    const auto dt_it = p.find("cmd_dt");
+    if (failed || dt_it == p.end()) {
+      q_ref.setZero();
+      v_ref.setZero();
+      tau_ref.setZero();
+      return;
+    }
+    const double dt = dt_it->second[0];
+    const auto q_j = q.tail(nj);
+    const auto v_j = v.tail(nj);
+    const auto a_j = solver->results.x.segment(6, nj);
+    q_ref = q_j + dt * v_j + (0.5 * dt * dt) * a_j;
+    v_ref = v_j + dt * a_j;
+    tau_ref = tau + get("cmd_damping").cwiseProduct(v_j);
   }
 };
 
@@ -546,7 +573,7 @@ WBC_API void wbc_destroy(void* kernel) { delete static_cast<Kernel*>(kernel); }
 WBC_API void wbc_sizes(void* kernel, long* sizes) {
   const Kernel& k = *static_cast<Kernel*>(kernel);
   const long in = k.nq + k.nv + 18 + 2 * 19 + 2 + k.nj;
-  const long out = 7 + k.nx + k.nj + kTasks + 24;
+  const long out = 7 + k.nx + k.nj + kTasks + 24 + 3 * k.nj;
   const long est_in = 2 * k.nj + 19, est_out = k.nq + k.nv + 14 + 19 + 14;
   const long values[9] = {k.nq, k.nv, k.nx, k.neq, k.nin, in, out, est_in, est_out};
   std::memcpy(sizes, values, sizeof(values));
