@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import json
+import os
 import pathlib
 import subprocess
 import sys
+from concurrent.futures import Future, ThreadPoolExecutor
 
 import pytest
 
@@ -29,27 +31,52 @@ def run_scenario_cli(name: str, out: pathlib.Path, wall_limit: float = WALL_LIMI
     return result.returncode, summary, (result.stdout + result.stderr)[-4000:]
 
 
+JOBS = int(os.environ.get("WALKMAN_TEST_SCENARIO_JOBS", "2"))  # scenario runs at a time
+_PLANNED: list[str] = []  # every scenario a collected test gets from scenario_runs, in order
+
+
+def pytest_collection_finish(session: pytest.Session) -> None:
+    """Note the scenarios the selected tests will ask `scenario_runs` for (their `name`)."""
+    for item in session.items:
+        name = getattr(item, "callspec", None) and item.callspec.params.get("name")
+        if "scenario_runs" in getattr(item, "fixturenames", ()) and name and name not in _PLANNED:
+            _PLANNED.append(name)
+
+
 @pytest.fixture(scope="session")
-def scenario_runs(tmp_path_factory: pytest.TempPathFactory) -> dict:
+def scenario_runs(tmp_path_factory: pytest.TempPathFactory):  # noqa: ANN201
     """Cache: each scenario runs once per session however many tests (and modules) look at it.
+
+    The first request starts every planned scenario (the collected tests' `name` parameters), JOBS
+    at a time (environment variable WALKMAN_TEST_SCENARIO_JOBS, default 2): they are lockstep
+    runs, the same whatever the machine's load (test_walking_scenarios checks it), and one graph
+    leaves the 2 cores idle in its DDS round trips: turn_in_place and footstep_plan took 63 s
+    together, 77 s one after the other, with the same criteria values to the bit (2026-12-22).
 
     `get(name)` -> (exit code, summary, output tail); `get.folder(name)`: the run's folder.
     """
-    cache: dict[str, tuple[int, dict, str]] = {}
+    pool = ThreadPoolExecutor(max_workers=max(JOBS, 1), thread_name_prefix="scenario")
+    runs: dict[str, Future] = {}
     folders: dict[str, pathlib.Path] = {}
 
-    def get(name: str) -> tuple[int, dict, str]:
-        if name not in cache:
+    def submit(name: str) -> None:
+        if name not in runs:
             folders[name] = tmp_path_factory.mktemp(name)
-            cache[name] = run_scenario_cli(name, folders[name])
-        return cache[name]
+            runs[name] = pool.submit(run_scenario_cli, name, folders[name])
+
+    def get(name: str) -> tuple[int, dict, str]:
+        for planned in _PLANNED:
+            submit(planned)
+        submit(name)
+        return runs[name].result()
 
     def folder(name: str) -> pathlib.Path:
         get(name)
         return folders[name]
 
     get.folder = folder  # type: ignore[attr-defined]
-    return get  # type: ignore[return-value]
+    yield get
+    pool.shutdown(wait=True, cancel_futures=True)
 
 
 @pytest.fixture(scope="session")
