@@ -151,6 +151,39 @@ class JointCommandReader(NamedArraysReader):
         return JointCommandRecord(t, names, *arrays)
 
 
+_TRANSFORM = struct.Struct("<7d")
+
+
+def tf_message_to_cdr(transforms: list[dict]) -> bytes:
+    """tf2_msgs/TFMessage CDR of geometry_msgs/TransformStamped dicts (as mcap_ros2 encodes them).
+
+    No tf2_msgs Python package exists for these wheels; mcap_ros2's generic encoder took ~290 us
+    for a message of 12 transforms here, this ~60 us (the same bytes: tests/contract/test_cdr.py).
+
+    Args:
+        transforms: {"header": {"stamp": {"sec", "nanosec"}, "frame_id"}, "child_frame_id",
+            "transform": {"translation": {"x", "y", "z"}, "rotation": {"x", "y", "z", "w"}}}.
+    """
+    out = bytearray(b"\x00\x01\x00\x00")  # CDR_LE
+
+    def align(size: int) -> None:
+        out.extend(bytes(-(len(out) - _ORIGIN) % size))
+
+    out += _U32.pack(len(transforms))
+    for t in transforms:
+        header, transform = t["header"], t["transform"]
+        align(4)
+        out += _STAMP.pack(header["stamp"]["sec"], header["stamp"]["nanosec"])
+        for name in (header["frame_id"], t["child_frame_id"]):
+            text = name.encode()
+            align(4)
+            out += _U32.pack(len(text) + 1) + text + b"\x00"
+        align(8)
+        p, q = transform["translation"], transform["rotation"]
+        out += _TRANSFORM.pack(p["x"], p["y"], p["z"], q["x"], q["y"], q["z"], q["w"])
+    return bytes(out)
+
+
 def stamp_ns(data: bytes) -> int:
     """Nanoseconds of the builtin_interfaces/Time that starts a payload (a header's, a Clock's)."""
     sec, nanosec = _STAMP.unpack_from(data, _ORIGIN)

@@ -90,3 +90,22 @@ def test_the_command_writer_serializes_as_rclpy_does() -> None:
         n = len(names)
         r = JointCommandRecord(t, names, *(rng.normal(size=n) for _ in range(5)))
         assert write(r) == serialize_message(cv.joint_command_to_ros(r))
+
+
+def test_tf_messages_are_the_bytes_mcap_ros2_encodes() -> None:
+    """The recorder's /tf writer against the generic encoder (odd-length names: padding)."""
+    from mcap_ros2._dynamic import serialize_dynamic
+
+    from walkman_msgs_py import schemas
+
+    name = "tf2_msgs/msg/TFMessage"
+    encode = serialize_dynamic(name, schemas.schema_text(name))[name]
+    transforms = [
+        {"header": {"stamp": {"sec": 3, "nanosec": 5_000_000 + i}, "frame_id": "base" + "x" * i},
+         "child_frame_id": "l" * (i + 1),
+         "transform": {"translation": {"x": 0.1 * i, "y": -0.2, "z": 0.3},
+                       "rotation": {"x": 0.0, "y": 0.1, "z": 0.2, "w": 0.97}}}
+        for i in range(7)
+    ]  # fmt: skip
+    for some in (transforms, transforms[:1], []):
+        assert cdr.tf_message_to_cdr(some) == encode({"transforms": some})

@@ -3,7 +3,9 @@
 A tap of the recorder's writer thread (`McapRecorder(tap=TfWriter())`): it sees the serialized
 messages of its input topics as they are written and returns new serialized messages for the same
 file. No rclpy and no tf2_msgs package: messages decode and encode with `mcap_ros2` from the ros2msg
-schema text (`walkman_msgs_py.schemas`, which bundles tf2_msgs/msg/TFMessage).
+schema text (`walkman_msgs_py.schemas`, which bundles tf2_msgs/msg/TFMessage), except on the hot
+path: `/joint_states` is read and `/tf` written by `walkman_msgs_py.cdr` (~5x faster, the same
+bytes).
 
 Tree (REP-105): `world -> odom -> base_link -> every URDF link`.
 
@@ -31,7 +33,8 @@ from mcap_ros2._dynamic import generate_dynamic, serialize_dynamic
 
 from walkman_locomotion.report import foxglove
 from walkman_locomotion.report.foxglove import RobotKinematics, se3_from_pose, transform
-from walkman_msgs_py import frames, schemas, topics
+from walkman_msgs_py import cdr, frames, schemas, topics
+from walkman_msgs_py.errors import ContractError
 
 TF = "/tf"
 TF_STATIC = "/tf_static"
@@ -109,6 +112,7 @@ class TfWriter:
         self._ground_truth: tuple[int, bytes] | None = None  # the latest (stamp [ns], CDR)
         self._estimate_ns: int | None = None
         self._plan_size = 0
+        self._joints = cdr.JointStateReader()
 
     def feed(self, topic: str, log_ns: int, clock_ns: int, data: bytes) -> list[Output]:
         """Take one recorded message; return the messages to write (topic, log time [ns], CDR).
@@ -137,7 +141,7 @@ class TfWriter:
         return self._encoders[type_name](message)
 
     def _tf(self, topic: str, t_ns: int, transforms: list[dict[str, Any]]) -> list[Output]:
-        return [(topic, t_ns, self.encode(TF_TYPE, {"transforms": transforms}))]
+        return [(topic, t_ns, cdr.tf_message_to_cdr(transforms))]  # = self.encode(TF_TYPE, ...)
 
     def _due(self, topic: str, t_ns: int) -> bool:
         """True for the first message at or after each multiple of the period (sim time)."""
@@ -161,8 +165,13 @@ class TfWriter:
     def _on_joints(self, t_ns: int, clock_ns: int, data: bytes) -> list[Output]:
         if self.robot is None or not self._due(topics.JOINT_STATES.name, t_ns):
             return []
-        msg = self.decode(topics.JOINT_STATES.name, data)
-        moving = self.robot.transforms(msg.name, msg.position)
+        try:
+            joints = self._joints(data)
+            names, positions = joints.names, joints.q
+        except ContractError:  # not little-endian plain CDR: the generic decoder
+            msg = self.decode(topics.JOINT_STATES.name, data)
+            names, positions = msg.name, msg.position
+        moving = self.robot.transforms(names, positions)
         return self._tf(TF, t_ns, [transform(p, c, t_ns, T) for p, c, T in moving])
 
     def _on_ground_truth(self, t_ns: int, clock_ns: int, data: bytes) -> list[Output]:
