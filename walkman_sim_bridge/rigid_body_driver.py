@@ -456,8 +456,7 @@ class RigidBodySimulator:
         self._tau = tau - np.where(free, kp * dt * v_new[6:] + kd * dv[6:], 0.0)
         self._ft[:] = 0.0
         if contacts is not None:
-            sets, J, f, k_c, d_c, p, _ = contacts
-            Jr = J.reshape(-1, self._nv)
+            sets, _, f, k_c, d_c, p, _ = contacts  # Jr: the (3k, nv) view of J from above
             f_eff = f - k_c * (dt * (Jr @ v_new)).reshape(-1, 3) - d_c * (Jr @ dv).reshape(-1, 3)
             f_eff[:, 2] = np.maximum(f_eff[:, 2], 0.0)
             foot = sets <= RIGHT  # the sole sets; the knees and the pelvis have no sensor

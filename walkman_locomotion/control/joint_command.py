@@ -70,26 +70,22 @@ class JointCommandIntegrator:
         if self._q_ref is None:
             self.reset(q, v)
         beta, dt = c.reset_gain, c.dt
-        if beta >= 1.0 and integrated is not None:
+        if beta >= 1.0 and integrated is not None:  # this rule's result, computed by the caller
             q_ref, v_ref, tau_ref = integrated
-            self._q_ref, self._v_ref = q_ref, v_ref
-            cmd = JointCommandRecord(t, self.names, q_ref, v_ref, tau_ref, self._kp, self._kd)
-            self._last = cmd
-            return cmd
-        if beta >= 1.0:  # the thesis: integrate from the measured state
+        elif beta >= 1.0:  # the thesis: integrate from the measured state
             q_ref = q + dt * v + (0.5 * dt * dt) * a
             v_ref = v + dt * a
+            tau_ref = tau + self.damping * v
         else:
             q0 = self._q_ref + beta * (q - self._q_ref)  # type: ignore[operator]
             v0 = self._v_ref + beta * (v - self._v_ref)
             v_ref = v0 + dt * a
             q_ref = q0 + dt * v0 + (0.5 * dt * dt) * a
             np.clip(q_ref, q - c.max_position_error, q + c.max_position_error, out=q_ref)
+            tau_ref = tau + self.damping * v
         self._q_ref, self._v_ref = q_ref, v_ref
         # the record's arrays are never written again by this class: no copies
-        cmd = JointCommandRecord(
-            t, self.names, q_ref, v_ref, tau + self.damping * v, self._kp, self._kd
-        )
+        cmd = JointCommandRecord(t, self.names, q_ref, v_ref, tau_ref, self._kp, self._kd)
         self._last = cmd
         return cmd
 

@@ -58,13 +58,12 @@ from walkman_locomotion.control.tasks import (
 from walkman_locomotion.control.wbc_config import WbcQpConfig
 from walkman_locomotion.exceptions import InfeasibleQP
 from walkman_locomotion.model.robot_model import LOCAL, RobotModel
-from walkman_locomotion.proxsuite_restart import solve_from_scratch
+from walkman_locomotion.proxsuite_restart import EQUALITY_CONSTRAINED, solve_from_scratch
 from walkman_msgs_py import frames
 
 _INF = 1e20  # proxsuite's "no bound"
 _SOLVED = proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED
 _WARM = proxsuite.proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
-_COLD = proxsuite.proxqp.InitialGuess.EQUALITY_CONSTRAINED_INITIAL_GUESS
 _WRENCH_ROWS = WRENCH_ROWS  # per foot: 4 friction, 4 CoP, 2 yaw, 1 normal force
 
 
@@ -180,7 +179,7 @@ class WbcQP:
         # proxsuite 0.8.0 segfaulted when the warm start was switched on between init and the
         # first solve: the mode is chosen before init, and switched back to warm after a solve
         # (`_solve_cold`).
-        qp.settings.initial_guess = _COLD
+        qp.settings.initial_guess = EQUALITY_CONSTRAINED
         qp.settings.eps_abs = c.eps_abs
         qp.settings.eps_rel = 0.0
         qp.settings.max_iter = c.max_iterations
