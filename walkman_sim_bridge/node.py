@@ -134,9 +134,10 @@ def main(args: list[str] | None = None, node_class: type[SimBridgeNode] | None =
     """Run the bridge (or a subclass driving another simulator) until `duration` (exit 0), Ctrl-C
     or SIGTERM."""
     rclpy.init(args=args)
-    node = None
+    node, journal = None, None
     try:
         node = (node_class or SimBridgeNode)()
+        journal = common.journal_publications(node)
         events = node.bridge.executor == "events"
         executor = EventsExecutor() if events else SingleThreadedExecutor()
         executor.add_node(node)
@@ -152,6 +153,8 @@ def main(args: list[str] | None = None, node_class: type[SimBridgeNode] | None =
         if node is not None:
             print(node.tick_stats.line(), flush=True)
             node.destroy_node()
+        if journal is not None:
+            journal.close()
         rclpy.try_shutdown()
 
 

@@ -11,19 +11,22 @@ from typing import Any
 import numpy as np
 from rclpy.clock import Clock, ClockType
 
-from walkman_msgs_py import cdr
+from walkman_locomotion.orchestrator.journal import JournalWriter
+from walkman_msgs_py import cdr, topics
 from walkman_msgs_py import conversions as cv
-from walkman_msgs_py import topics
+from walkman_msgs_py.errors import ContractError
 from walkman_msgs_py.qos import make_subscription
 from walkman_msgs_py.records import LEFT, RIGHT, JointCommandRecord, SensorReadings
-from walkman_msgs_py.time import seconds_to_nanoseconds
 from walkman_msgs_py.sync import StateAssembler
-
+from walkman_msgs_py.time import seconds_to_nanoseconds
 
 READY = "WALKMAN NODE READY"
 """Printed by `run_node` once the node's publishers have their readers (the orchestrator waits)."""
 STARTUP_READERS = "startup_readers"
 """ROS parameter: readers each publisher must have matched before READY (the recorder: 1)."""
+JOURNAL, JOURNAL_TOPICS = "journal", "journal_topics"
+"""ROS parameters: a journal file, and the comma-separated topics journaled there
+(orchestrator/journal.py; set by the orchestrator, '' = none)."""
 NOT_RECORDED = ("/rosout", "/parameter_events")
 
 
@@ -40,18 +43,19 @@ def subscribe_sensors(node: Any, on_readings: Callable[[SensorReadings], None],
             (checked every 10 ms of wall time): the first answer then reaches both, once.
     """
     assembler = StateAssembler(expect_ground_truth=ground_truth)
-    readers = 1 + declare_startup_readers(node) if answer is not None else 0
+    recorder = declare_startup_readers(node)
     held: list[SensorReadings] = []
     gate: list[Any] = []  # the wall timer while the answer publisher lacks readers
 
-    def release() -> None:
-        if answer.get_subscription_count() < readers:
+    def release() -> None:  # a journaled answer is not waited for by the recorder
+        journaled = answer.topic_name in getattr(node, "_walkman_journaled", set())
+        if answer.get_subscription_count() < 1 + (0 if journaled else recorder):
             return
         gate.pop().cancel()
         if held:
             on_readings(held.pop())
 
-    if readers:
+    if answer is not None:
         gate.append(node.create_timer(0.01, release, clock=Clock(clock_type=ClockType.STEADY_TIME)))
 
     def feed(result: SensorReadings | None) -> None:
@@ -153,14 +157,53 @@ def declare_startup_readers(node: Any) -> int:
 
 
 def unmatched_publishers(node: Any, readers: int) -> list[str]:
-    """Topics of `node`'s publishers (but rclpy's own) with fewer than `readers` matched readers.
+    """Topics of `node`'s publishers (not rclpy's, not journaled) with < `readers` readers.
 
     The count is the DDS writer's matched readers: a message published once it is reached is
     delivered to them (reliable QoS), so a graph whose publishers all reach the recorder before
     the clock starts loses nothing to start-up discovery.
     """
+    skipped = set(NOT_RECORDED) | getattr(node, "_walkman_journaled", set())
     return [p.topic_name for p in node.publishers
-            if p.topic_name not in NOT_RECORDED and p.get_subscription_count() < readers]
+            if p.topic_name not in skipped and p.get_subscription_count() < readers]
+
+
+def journal_publications(node: Any) -> JournalWriter | None:
+    """Also append what `node` publishes on its `journal_topics` to its `journal` file.
+
+    Call once its publishers exist. Each such publisher's `publish` is wrapped: DDS first, then
+    the journal (bytes as given, a message object serialized). Those topics are then not waited
+    for by `unmatched_publishers` (the recorder does not subscribe them). None when `journal`
+    is '' (the default: a node started by hand publishes as any ROS node).
+
+    Raises:
+        ContractError: a journal topic not in the topic table, or without a header stamp.
+    """
+    from rclpy.serialization import serialize_message
+
+    for name in (JOURNAL, JOURNAL_TOPICS):
+        if not node.has_parameter(name):
+            node.declare_parameter(name, "")
+    path = str(node.get_parameter(JOURNAL).value)
+    wanted = {t for t in str(node.get_parameter(JOURNAL_TOPICS).value).split(",") if t}
+    if not path or not wanted:
+        return None
+    writer = JournalWriter(path)
+    for pub in node.publishers:
+        if pub.topic_name not in wanted:
+            continue
+        topic = topics.TOPICS.get(pub.topic_name)
+        if topic is None:
+            raise ContractError(f"journal topic {pub.topic_name} is not in the topic table")
+        channel, publish = writer.channel(topic.name, topic.type), pub.publish
+
+        def publish_and_journal(msg: Any, publish: Any = publish, channel: int = channel) -> None:
+            publish(msg)
+            writer.write(channel, msg if isinstance(msg, bytes) else serialize_message(msg))
+
+        pub.publish = publish_and_journal
+    node._walkman_journaled = wanted
+    return writer
 
 
 def wait_for_readers(node: Any, executor: Any, readers: int, timeout: float = 30.0,
@@ -266,9 +309,10 @@ def run_node(make_node: Callable[[], Any], args: list[str] | None = None,
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda signum, frame: stop.append(signum))
-    node, cpu0 = None, None
+    node, cpu0, journal = None, None, None
     try:
         node = make_node()
+        journal = journal_publications(node)
         spinner = EventsExecutor() if executor == "events" else SingleThreadedExecutor()
         spinner.add_node(node)
         wait_for_readers(node, spinner, declare_startup_readers(node), stopped=lambda: bool(stop))
@@ -294,4 +338,6 @@ def run_node(make_node: Callable[[], Any], args: list[str] | None = None,
             if rclpy.ok():
                 wait_for_acks(node)
             node.destroy_node()
+        if journal is not None:
+            journal.close()
         rclpy.try_shutdown()

@@ -31,7 +31,8 @@ from walkman_locomotion.orchestrator.registry import (
 )
 from walkman_locomotion.scenario.schema import Scenario
 
-BUILTIN_PARAMETERS = {"use_sim_time": bool, "startup_readers": int}  # (nodes.common)
+BUILTIN_PARAMETERS = {"use_sim_time": bool, "startup_readers": int, "journal": str,
+                      "journal_topics": str}  # (nodes.common)
 
 
 @dataclass(frozen=True)
@@ -145,9 +146,13 @@ def check_parameters(
 
 
 def plan_run(
-    scenario: Scenario, out_dir: Path, mode: str, registry: dict[str, NodeEntry] | None = None
+    scenario: Scenario, out_dir: Path, mode: str, registry: dict[str, NodeEntry] | None = None,
+    journal: bool = True,
 ) -> list[PlannedNode]:
     """The nodes of a run, in start order, with their parameters (files not written yet).
+
+    With `journal` (and a recorder), the nodes journal their `NodeEntry.journaled` topics and the
+    recorder merges them (orchestrator/journal.py); without, everything goes through DDS.
 
     Raises:
         ScenarioError: a node key without module, or a bad node parameter.
@@ -158,6 +163,9 @@ def plan_run(
     keys += [k for k, e in reg.items() if e.always and k not in keys]
     keys += [k for k in scenario.nodes if k not in keys and k != SIM_BRIDGE]
     keys += [SIM_BRIDGE] if SIM_BRIDGE in scenario.nodes else []
+    recording = RECORDER in keys
+    journals = {k: reg[k].journaled for k in keys
+                if journal and recording and k in reg and reg[k].journaled}
     plan = []
     for key in keys:
         if key not in reg:
@@ -169,7 +177,7 @@ def plan_run(
             entry = dataclasses.replace(entry, module=DRIVER_MODULES[scenario.driver])
         user = check_parameters(source, key, entry, scenario.nodes.get(key, {}))
         params = {
-            **flatten(scenario_parameters(key, scenario, out_dir, mode, RECORDER in keys)),
+            **flatten(scenario_parameters(key, scenario, out_dir, mode, recording, journals)),
             **user,
         }
         plan.append(PlannedNode(key, entry, params, out_dir / "params" / f"{key}.yaml"))

@@ -32,7 +32,9 @@ source; `python -m walkman_locomotion.orchestrator.parameters_doc` rewrites this
 `tests/contract/test_parameters_doc.py` keeps them equal). Set them per node in a scenario file
 (`nodes: {wbc: {qp: {w_com: 2.0}}}`: nested names are the dotted ones below) or, for a node run
 by hand, with `--ros-args -p qp.w_com:=2.0`. Unknown names and wrong types are rejected before
-any process starts. Every node also takes `use_sim_time` (bool) and `startup_readers` (int).
+any process starts. Every node also takes `use_sim_time` (bool) and `startup_readers` (int);
+the orchestrator's own nodes `journal` and `journal_topics` (str: a file and the topics appended to
+it as they are published, merged by the recorder; `walkman_locomotion/orchestrator/journal.py`).
 """
 
 

@@ -9,6 +9,11 @@ otherwise the latest /clock time seen when it was received. Receive wall time is
 drains the queue into the file. Chunks (~1 MB, zstd) make a killed run readable up to its last
 chunk; `close` finalizes (summary, index) and must run on every exit path.
 
+With `journals` (orchestrator/journal.py: what the graph's own nodes published at 1 kHz, written
+by them), the received messages go to the recorder's own journal instead (the rest of the graph:
+events, latched and 10 Hz topics) and `close` writes all journals merged in log-time order, the
+tap fed in that order too. A recorder killed before has left the journals: `merge_journals`.
+
 A `tap` (the `TfWriter`: /tf, /tf_static, /markers for Foxglove) sees, in the writer thread, the
 messages of its input topics as they are written and returns messages to write into the same file,
 with their own log times. The subscription callbacks never run it; a failing tap is logged and
@@ -18,19 +23,23 @@ the recording goes on.
 from __future__ import annotations
 
 import collections
+import contextlib
+import heapq
 import logging
 import struct
 import threading
 import time
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Protocol
 
 from mcap.writer import CompressionType, Writer
 
+from walkman_locomotion.orchestrator.journal import JournalWriter, read_journal
 from walkman_locomotion.orchestrator.tf_writer import TfWriterConfig
 from walkman_msgs_py import schemas
+from walkman_msgs_py.errors import ContractError
 
 log = logging.getLogger(__name__)
 
@@ -54,7 +63,9 @@ class RecorderConfig:
         discovery_period: [s] (wall) how often to look for topics not in the topic table.
         depth: subscription queue depth: 10 s at 1 kHz, so a recorder starved of CPU for a while
             (a loaded 2-core machine) loses nothing once the writer's samples are acknowledged.
-        exclude: comma-separated topics never recorded.
+        exclude: comma-separated topics never subscribed (never recorded, or journaled).
+        journals: comma-separated journal files merged into the output at the end (journal.py).
+        journal: with `journals`, the recorder's own journal: what it receives waits there.
         tf: what is computed for Foxglove (/tf, /tf_static, /markers; `tf.rate` 0 = nothing).
     """
 
@@ -64,6 +75,8 @@ class RecorderConfig:
     discovery_period: float = 0.5
     depth: int = 10000
     exclude: str = ""
+    journals: str = ""
+    journal: str = ""
     tf: TfWriterConfig = field(default_factory=TfWriterConfig)
 
     def __post_init__(self) -> None:
@@ -104,6 +117,7 @@ class McapRecorder:
 
     Attributes:
         path: output file.  counts: messages written per topic.  received: messages appended.
+        journaled: messages merged from the journals.
         tap: computes more messages from the written ones (None: none).
     """
 
@@ -114,8 +128,13 @@ class McapRecorder:
         compression: str = "zstd",
         flush_period: float = 0.02,
         tap: Tap | None = None,
+        journals: Sequence[Path | str] = (),
+        own_journal: Path | str | None = None,
     ) -> None:
-        """Build it (see the class docstring)."""
+        """Build it (see the class docstring).
+
+        `own_journal`: where appended messages wait for the merge when there are `journals`.
+        """
         p = Path(path)
         p.parent.mkdir(parents=True, exist_ok=True)
         stream: IO[bytes] = open(p, "wb")  # noqa: SIM115 - closed in close()
@@ -127,10 +146,18 @@ class McapRecorder:
         self._writer = writer
         self._lock = threading.Lock()
         self._queue: collections.deque[tuple[int, bytes, int]] = collections.deque()
-        self._channels: dict[int, tuple[str, bool]] = {}  # id -> (topic, stamped)
+        self._channels: dict[int, tuple[str, str, bool]] = {}  # id -> (topic, type, stamped)
+        self._by_topic: dict[str, int] = {}
         self._schemas: dict[str, int] = {}
         self._clock_ns = 0
         self.received = 0
+        self.journaled = 0
+        self._journals = [Path(j) for j in journals]
+        # with journals, what is appended is journaled too until `close` merges them all
+        self._own = JournalWriter(own_journal) if journals and own_journal else None
+        self._own_channels: dict[int, int] = {}  # recorder channel id -> own journal channel
+        if self._own is not None:
+            self._journals.insert(0, self._own.path)
         self.cpu_at_first: float | None = None  # process CPU time [s] at the first /clock
         self.writer_cpu = 0.0  # CPU time [s] of the writer thread
         self._closed = False
@@ -149,16 +176,20 @@ class McapRecorder:
         Raises:
             ContractError: the type's .msg files are not installed.
         """
-        text = schemas.schema_text(type_name)
-        stamped = schemas.has_leading_stamp(type_name)
         with self._lock:
-            if type_name not in self._schemas:
-                self._schemas[type_name] = self._writer.register_schema(
-                    type_name, "ros2msg", text.encode()
-                )
-            cid = self._writer.register_channel(topic, "cdr", self._schemas[type_name])
-            self._channels[cid] = (topic, stamped)
-            self.counts.setdefault(topic, 0)
+            return self._register(topic, type_name)
+
+    def _register(self, topic: str, type_name: str) -> int:
+        """add_channel with the lock held."""
+        text = schemas.schema_text(type_name)
+        if type_name not in self._schemas:
+            self._schemas[type_name] = self._writer.register_schema(
+                type_name, "ros2msg", text.encode()
+            )
+        cid = self._writer.register_channel(topic, "cdr", self._schemas[type_name])
+        self._channels[cid] = (topic, type_name, schemas.has_leading_stamp(type_name))
+        self._by_topic[topic] = cid
+        self.counts.setdefault(topic, 0)
         return cid
 
     def set_clock(self, data: bytes) -> None:
@@ -169,6 +200,8 @@ class McapRecorder:
 
     def append(self, channel_id: int, data: bytes) -> None:
         """Queue one serialized message (cheap: safe at kHz rates in a subscription callback)."""
+        if self._journals and self._own is None:
+            raise RuntimeError("a recorder merging journals needs its own_journal to append")
         self._queue.append((channel_id, data, self._clock_ns))
         self.received += 1
 
@@ -176,11 +209,14 @@ class McapRecorder:
         with self._lock:
             while self._queue:
                 cid, data, clock_ns = self._queue.popleft()
-                topic, stamped = self._channels[cid]
+                topic, type_name, stamped = self._channels[cid]
                 try:
                     t = cdr_stamp_ns(data) if stamped else clock_ns
                 except struct.error:
                     t = clock_ns
+                if self._journals:
+                    self._journal_own(cid, topic, type_name, t, data)
+                    continue
                 self._add(cid, topic, t, data)
                 if topic in self._tap_inputs:
                     self._feed_tap(topic, t, clock_ns, data)
@@ -190,6 +226,49 @@ class McapRecorder:
         n = self.counts[topic]
         self._writer.add_message(cid, log_time=t, data=data, publish_time=t, sequence=n)
         self.counts[topic] = n + 1
+
+    def _journal_own(self, cid: int, topic: str, type_name: str, t: int, data: bytes) -> None:
+        """Journal one received message for the merge (the lock is held)."""
+        assert self._own is not None  # append checked
+        own = self._own_channels.get(cid)
+        if own is None:
+            own = self._own_channels[cid] = self._own.channel(topic, type_name, stamped=False)
+        self._own.write(own, data, log_time=t)
+
+    def _journal_rows(self, path: Path) -> Iterator[tuple[int, int, bytes]]:
+        """A journal's messages as (log time, channel, data), channels registered by topic."""
+        try:
+            for m in read_journal(path):
+                cid = self._by_topic.get(m.topic)
+                if cid is None:
+                    cid = self._register(m.topic, m.type_name)
+                yield m.log_time, cid, m.data
+        except (OSError, ContractError, UnicodeDecodeError, KeyError) as e:
+            log.error("journal %s: %s (merged up to here, kept)", path, e)
+            return
+        path.unlink()  # merged: run.mcap holds all of it
+
+    def _merge(self) -> None:
+        """Write the journals' messages in log-time order (the lock is held).
+
+        The journals merged whole are removed.
+        """
+        if self._own is not None:
+            self._own.close()
+        clock_ns = 0
+        rows = heapq.merge(*(self._journal_rows(p) for p in self._journals), key=lambda r: r[0])
+        for t, cid, data in rows:
+            topic = self._channels[cid][0]
+            if topic == "/clock":
+                clock_ns = t
+            self._add(cid, topic, t, data)
+            self.journaled += 1
+            if topic in self._tap_inputs:
+                self._feed_tap(topic, t, clock_ns, data)
+        self.journaled -= self._own.written if self._own is not None else 0  # the nodes' only
+        for folder in {p.parent for p in self._journals}:
+            with contextlib.suppress(OSError):  # not empty: a journal kept
+                folder.rmdir()
 
     def _feed_tap(self, topic: str, t: int, clock_ns: int, data: bytes) -> None:
         """Write what the tap computes from one message (the lock is held)."""
@@ -230,7 +309,19 @@ class McapRecorder:
         self._thread.join()
         self._drain()
         with self._lock:
+            if self._journals:
+                self._merge()
             self._writer.finish()
             self._stream.close()
             self._closed = True
         log.info("wrote %s: %s", self.path, self.counts)
+
+
+def merge_journals(path: Path | str, journals: Sequence[Path | str], tap: Tap | None = None) -> int:
+    """Write the journals of a run whose recorder was killed into a finalized MCAP at `path`.
+
+    Returns the number of messages written (the tap's included).
+    """
+    recorder = McapRecorder(path, tap=tap, journals=journals)
+    recorder.close()
+    return sum(recorder.counts.values())

@@ -6,6 +6,9 @@ every 5 ms (no executor); SIGINT/SIGTERM make it return; the file is finalized o
 path. Prints `RECORDER READY` once subscribed.
 With `tf.rate` > 0 the file also gets /tf, /tf_static and /markers, computed from the recorded
 state by a `TfWriter` in the writer thread (docs/foxglove.md); those topics are not subscribed to.
+With `journals`, what the graph's own nodes journaled (orchestrator/journal.py; those topics are in
+`exclude`) is merged into the file when it closes. An excluded /clock is still read: it times the
+unstamped messages.
 """
 
 from __future__ import annotations
@@ -41,8 +44,10 @@ class RecorderNode(Node):
         config = declare_config(self, RecorderConfig)
         self.config = config
         tap = TfWriter(config.tf) if config.tf.rate > 0 else None
+        journals = [j for j in config.journals.split(",") if j]
         self.recorder = recorder or McapRecorder(
-            config.output, config.chunk_size, config.compression, tap=tap
+            config.output, config.chunk_size, config.compression, tap=tap, journals=journals,
+            own_journal=config.journal or None,
         )
         written = set(self.recorder.tap.outputs) if self.recorder.tap else set()  # not subscribed
         self._excluded = set(NEVER_RECORDED) | written | {t for t in config.exclude.split(",") if t}
@@ -54,6 +59,12 @@ class RecorderNode(Node):
 
     def _subscribe(self, name: str, type_name: str, reliability: Any, durability: Any) -> None:
         self._known.add(name)
+        if name == "/clock" and name in self._excluded:  # journaled: still the unstamped's time
+            qos = QoSProfile(depth=self.config.depth, reliability=reliability,
+                             durability=durability)
+            self._subscriptions_by_topic[name] = self.create_subscription(
+                message_class(type_name), name, self.recorder.set_clock, qos, raw=True)
+            return
         if name in self._excluded:
             return
         try:
@@ -174,7 +185,8 @@ def main(args: list[str] | None = None) -> int:
             print(
                 f"RECORDERSTATS messages={node.recorder.received} cpu_s={cpu:.3f} "
                 f"run_cpu_s={cpu - (node.recorder.cpu_at_first or cpu):.3f} "
-                f"writer_cpu_s={node.recorder.writer_cpu:.3f}",
+                f"writer_cpu_s={node.recorder.writer_cpu:.3f} "
+                f"journaled={node.recorder.journaled}",
                 flush=True,
             )
             node.destroy_node()

@@ -13,6 +13,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
+from walkman_locomotion.orchestrator.journal import journal_file
 from walkman_locomotion.scenario.schema import BoxTerrain, Scenario, SlopeTerrain
 
 
@@ -30,6 +31,9 @@ class NodeEntry:
         stop_timeouts: [s] waited after SIGINT, then after SIGTERM, before SIGKILL.
         ready_line: what the node prints once its publishers reach their readers (the run's
             clock starts after every such line; None: not waited for).
+        journaled: its 1 kHz topics it appends to its own journal when recording, instead of
+            the recorder subscribing them (orchestrator/journal.py, `journal_publications` of
+            nodes.common).
     """
 
     module: str
@@ -38,6 +42,7 @@ class NodeEntry:
     config: str = ""
     stop_timeouts: tuple[float, float] = (5.0, 3.0)
     ready_line: str | None = None
+    journaled: tuple[str, ...] = ()
 
 
 NODE_READY = "WALKMAN NODE READY"  # = walkman_locomotion.nodes.common.READY
@@ -50,17 +55,20 @@ NODE_MODULES: dict[str, NodeEntry] = {
     SIM_BRIDGE: NodeEntry(
         "walkman_sim_bridge.node",
         use_sim_time=False,
+        journaled=("/clock", "/joint_states", "/imu", "/l_foot_ft", "/r_foot_ft",
+                   "/ground_truth/odom"),
         config="walkman_sim_bridge.config:BridgeConfig,walkman_sim_bridge.config:SimParameters",
     ),
     "standing_controller": NodeEntry(  # no clock: it answers each state with the state's stamp
         "walkman_locomotion.nodes.standing_controller_node", ready_line=NODE_READY,
-        use_sim_time=False,
+        use_sim_time=False, journaled=("/joint_command",),
         config="walkman_locomotion.control.standing_controller:StandingConfig",
     ),
     # wbc and planners: no clock either, they answer each message with its stamp (a /clock
     # reader costs the bridge ~35 us per tick, and the reader's process as much again)
     "wbc": NodeEntry(
         "walkman_locomotion.nodes.wbc_node", ready_line=NODE_READY, use_sim_time=False,
+        journaled=("/joint_command", "/estimated_state", "/wbc/diagnostics"),
         config="walkman_locomotion.control.wbc_config:WbcConfig,"
         "walkman_locomotion.nodes.wbc_node:WbcNodeConfig",
     ),
@@ -72,6 +80,7 @@ NODE_MODULES: dict[str, NodeEntry] = {
     ),
     "mpc_planner": NodeEntry(
         "walkman_locomotion.nodes.mpc_planner_node", ready_line=NODE_READY, use_sim_time=False,
+        journaled=("/wbc/reference",),
         config="walkman_locomotion.nodes.mpc_planner_node:MpcPlannerConfig",
     ),
     "forward_model_replanner": NodeEntry(
@@ -158,7 +167,8 @@ def robot_parameters(scenario: Scenario) -> dict[str, Any]:
 
 
 def scenario_parameters(
-    key: str, scenario: Scenario, run_dir: Path, mode: str, recording: bool = True
+    key: str, scenario: Scenario, run_dir: Path, mode: str, recording: bool = True,
+    journals: dict[str, tuple[str, ...]] | None = None,
 ) -> dict[str, Any]:
     """Parameters node `key` gets from the scenario (before the scenario's `nodes.KEY` overrides).
 
@@ -168,13 +178,24 @@ def scenario_parameters(
         run_dir: the run's output directory.
         mode: 'lockstep' or 'realtime' (the scenario's, or the command line override).
         recording: the recorder runs (the bridge then also waits for its /joint_states reader).
+        journals: node key -> the topics it journals in this run (`NodeEntry.journaled`; the
+            recorder merges them and does not subscribe them).
     """
     entry = NODE_MODULES.get(key)
+    journals = journals or {}
+    journaled = {t for topics in journals.values() for t in topics}
     params: dict[str, Any] = {"use_sim_time": entry.use_sim_time if entry else True}
     if key != RECORDER:  # every publisher reaches the recorder before the clock starts
         params.update(startup_readers=1 if recording else 0)
+    if key in journals:
+        params.update(journal=str(journal_file(run_dir, key)),
+                      journal_topics=",".join(journals[key]))
     if key == RECORDER:
         params.update(output=str(run_dir / "run.mcap"))
+        if journals:
+            params.update(journals=",".join(str(journal_file(run_dir, k)) for k in journals),
+                          journal=str(journal_file(run_dir, RECORDER)),
+                          exclude=",".join(sorted(journaled)))
         return params
     params.update(robot_parameters(scenario))
     if key == SIM_BRIDGE:
@@ -185,7 +206,7 @@ def scenario_parameters(
             control_rate=float(scenario.physics.control_rate),
             friction=float(scenario.physics.friction),
             publish_ground_truth=True,
-            expected_subscribers=2 if recording else 1,
+            expected_subscribers=2 if recording and "/joint_states" not in journaled else 1,
             terrain=_bridge_terrain(scenario),
             disturbances=_bridge_disturbances(scenario),
         )
@@ -194,6 +215,7 @@ def scenario_parameters(
     if mode == "lockstep" and "mpc_planner" in scenario.nodes:
         params.update(PLANNER_LOCKSTEP.get(key, {}))
         if key == "wbc":  # its first tick waits until the planners (and recorder) read estimates
-            readers = sum(k in scenario.nodes for k in ESTIMATE_READERS) + int(recording)
+            recorded = recording and "/estimated_state" not in journaled
+            readers = sum(k in scenario.nodes for k in ESTIMATE_READERS) + int(recorded)
             params.update(estimate_readers=readers)
     return params

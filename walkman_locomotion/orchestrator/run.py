@@ -98,6 +98,7 @@ def run_scenario(
     registry: dict[str, NodeEntry] | None = None,
     terminal: str = SIM_BRIDGE,
     ready_timeout: float = 60.0,
+    journal: bool = True,
 ) -> dict[str, Any]:
     """Run `scenario` and return its summary (also written to OUT/summary.json).
 
@@ -110,13 +111,15 @@ def run_scenario(
         registry: node key -> NodeEntry (default NODE_MODULES; tests pass their own nodes).
         terminal: key of the node whose exit 0 ends the run.
         ready_timeout: [s] to wait for a node's ready line (the recorder's).
+        journal: the graph's own nodes journal their 1 kHz topics for the recorder to merge
+            (orchestrator/journal.py) instead of the recorder subscribing them over DDS.
     """
     out = (Path(out_dir) if out_dir is not None else default_out_dir(scenario)).absolute()
     run_mode = mode or scenario.mode
     limit = timeout if timeout is not None else 120.0 + 20.0 * scenario.duration
     console = console or Console(duration=scenario.duration)
     plan = plan_run(
-        scenario, out, run_mode, registry
+        scenario, out, run_mode, registry, journal
     )  # raises ScenarioError before anything starts
     if terminal not in [p.key for p in plan]:
         raise ScenarioError(

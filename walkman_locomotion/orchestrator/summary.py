@@ -2,7 +2,8 @@
 
 Computed from the run directory alone (`scenario.yaml`, `run_info.json`, `run.mcap`), so
 `walkman evaluate RUN_DIR` recomputes it at any time. A recording left unfinalized by a killed
-recorder is first recovered (the original kept as `run.partial.mcap`).
+recorder is first recovered (the original kept as `run.partial.mcap`), from the journals it left
+when the nodes journaled.
 """
 
 from __future__ import annotations
@@ -12,6 +13,9 @@ import logging
 from pathlib import Path
 from typing import Any
 
+from walkman_locomotion.orchestrator.journal import JOURNALS_DIR
+from walkman_locomotion.orchestrator.recorder import merge_journals
+from walkman_locomotion.orchestrator.tf_writer import TfWriter, TfWriterConfig
 from walkman_locomotion.scenario import criteria
 from walkman_locomotion.scenario.loader import load_scenario
 from walkman_locomotion.scenario.recording import RunRecording, is_complete, recover_mcap
@@ -26,11 +30,22 @@ RECORDING = "run.mcap"
 
 
 def ensure_finalized(path: Path) -> bool:
-    """Recover `path` in place if it lacks its summary; True if a recovery was needed."""
-    if not path.is_file() or is_complete(path):
+    """Recover `path` in place if it lacks its summary; True if a recovery was needed.
+
+    A recorder killed while the nodes journaled (orchestrator/journal.py) left its file empty and
+    the journals beside it: they are merged instead.
+    """
+    journals = sorted((path.parent / JOURNALS_DIR).glob("*.journal"))
+    if (path.is_file() and is_complete(path)) or not (path.is_file() or journals):
         return False
     partial = path.with_suffix(".partial.mcap")
-    path.rename(partial)
+    if path.is_file():
+        path.rename(partial)
+    if journals:
+        n = merge_journals(path, journals, TfWriter(TfWriterConfig()))
+        log.warning("%s was not finalized (killed recorder?): merged %d messages from %s",
+                    path, n, [j.name for j in journals])
+        return True
     n = recover_mcap(partial, path)
     log.warning(
         "%s was not finalized (killed recorder?): recovered %d messages, original kept as %s",
