@@ -11,7 +11,6 @@ from dataclasses import dataclass
 from typing import Any
 
 from rclpy.node import Node
-from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 
 from walkman_description.params import DEFAULT_FOOT_SIZE
@@ -23,11 +22,11 @@ from walkman_locomotion.scenario.schedule import (
     velocity_record,
 )
 from walkman_locomotion.scenario.schema import FootstepCommand, VelocityCommand
+from walkman_msgs_py import cdr
 from walkman_msgs_py import conversions as cv
 from walkman_msgs_py import topics
 from walkman_msgs_py.params import declare_config
 from walkman_msgs_py.qos import make_publisher, make_subscription
-from walkman_msgs_py.time import stamp_to_seconds
 
 
 @dataclass(frozen=True)
@@ -77,12 +76,12 @@ class ScenarioNode(Node):
         self._waiting: list[FootstepCommand] = []
         self._velocity: VelocityCommand | None = None
         self._next_velocity_send = float("inf")
-        if commands:  # /clock at 1 kHz costs CPU: only when there is a schedule to keep
-            make_subscription(self, topics.CLOCK, self._on_clock)
+        if commands:  # /clock at 1 kHz costs CPU: only when there is a schedule to keep (raw:
+            make_subscription(self, topics.CLOCK, self._on_clock, raw=True)  # ~40 us less each)
         self.get_logger().info(f"{len(commands)} commands scheduled; robot_description published")
 
-    def _on_clock(self, msg: Clock) -> None:
-        t = stamp_to_seconds(msg.clock)
+    def _on_clock(self, data: bytes) -> None:  # raw rosgraph_msgs/Clock
+        t = cdr.stamp_ns(data) * 1e-9
         for c in self._schedule.due(t):
             if isinstance(c, VelocityCommand):
                 self._velocity, self._next_velocity_send = c, -float("inf")
