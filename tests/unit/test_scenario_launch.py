@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import pathlib
 import textwrap
@@ -12,6 +13,7 @@ import yaml
 
 from walkman_locomotion.exceptions import ScenarioError
 from walkman_locomotion.orchestrator.launch import flatten, plan_run, write_params_file
+from walkman_locomotion.orchestrator.registry import NODE_MODULES
 from walkman_locomotion.scenario import load_scenario
 from walkman_locomotion.scenario.schedule import (
     CommandSchedule,
@@ -20,6 +22,7 @@ from walkman_locomotion.scenario.schedule import (
 )
 from walkman_locomotion.scenario.schema import FootstepCommand, VelocityCommand
 
+ROOT = pathlib.Path(__file__).resolve().parents[2]
 SCENARIO = """\
 name: launch_case
 duration: 2.0
@@ -177,3 +180,23 @@ def test_scenario_without_listed_nodes_still_runs_recorder_and_scenario(
     json.dumps(
         [n.params for n in plan_run(load_scenario(file), tmp_path, "lockstep")]
     )  # serializable
+
+
+def test_the_planners_share_one_process_with_a_parameter_section_each(
+    tmp_path: pathlib.Path,
+) -> None:
+    walk = load_scenario(ROOT / "scenarios" / "walk_forward.yaml")
+    plan = {p.key: p for p in plan_run(walk, tmp_path, "lockstep")}
+    assert "footstep_planner" not in plan
+    host = plan["mpc_planner"]
+    assert host.module == "walkman_locomotion.nodes.planning_process"
+    assert [g.key for g in host.guests] == ["footstep_planner"]
+    assert "__node:=mpc_planner" not in host.argv()  # each node keeps its name
+    sections = yaml.safe_load(write_params_file(host).read_text())
+    assert set(sections) == {"/mpc_planner", "/footstep_planner"}
+    assert sections["/footstep_planner"]["ros__parameters"]["decision_period"] == 0.1
+    assert sections["/mpc_planner"]["ros__parameters"]["plan_delay"] == 0.02
+    own = dict(NODE_MODULES, mpc_planner=dataclasses.replace(
+        NODE_MODULES["mpc_planner"], module="my_planner"))
+    apart = {p.key for p in plan_run(walk, tmp_path, "lockstep", own)}
+    assert {"footstep_planner", "mpc_planner"} <= apart  # a replaced module runs on its own

@@ -57,4 +57,4 @@ def test_what_the_nodes_journal_the_recorder_merges_and_does_not_subscribe(
     assert recorder["journals"].split(",") == [plan[k]["journal"] for k in journaled]
     assert recorder["journal"].endswith("journals/recorder.journal")  # what it receives waits
     assert "/clock" in recorder["exclude"]  # journaled (the recorder still reads it: time base)
-    assert plan["wbc"]["estimate_readers"] == 2  # the planners; the recorder merges the journal
+    assert plan["wbc"]["estimate_readers"] == 1  # the planning process; the recorder: journal

@@ -120,11 +120,13 @@ class CommandWriter:
 class TickStats:
     """Per-tick compute time; `line()` is the parsable TICKSTATS line the benchmarks read.
 
-    Also the process CPU time from the first tick on (all threads: executor, DDS, callbacks).
+    Also the process CPU time from the first tick on (all threads: executor, DDS, callbacks),
+    unless `process_cpu` is False (a node sharing its process: the host's line has it).
     """
 
-    def __init__(self, node_name: str) -> None:
+    def __init__(self, node_name: str, process_cpu: bool = True) -> None:
         self.node_name = node_name
+        self.process_cpu = process_cpu
         self._samples: list[float] = []
         self._t0 = 0.0
         self._cpu0: float | None = None
@@ -144,9 +146,12 @@ class TickStats:
         if not self._samples:
             return f"TICKSTATS node={self.node_name} median_us=nan p99_us=nan n=0"
         s = np.array(self._samples) * 1e6
+        line = (f"TICKSTATS node={self.node_name} median_us={np.median(s):.1f} "
+                f"p99_us={np.percentile(s, 99):.1f} n={len(s)}")
+        if not self.process_cpu:
+            return line
         cpu = (time.process_time() - (self._cpu0 or 0.0)) * 1e6 / len(s)
-        return (f"TICKSTATS node={self.node_name} median_us={np.median(s):.1f} "
-                f"p99_us={np.percentile(s, 99):.1f} n={len(s)} cpu_us_per_tick={cpu:.1f}")
+        return f"{line} cpu_us_per_tick={cpu:.1f}"
 
 
 def declare_startup_readers(node: Any) -> int:
@@ -284,19 +289,26 @@ def wait_for_acks(node: Any, timeout: float = 3.0) -> None:
 
 def run_node(make_node: Callable[[], Any], args: list[str] | None = None,
              executor: str = "events") -> None:
-    """Spin a node until SIGINT, SIGTERM or rclpy.shutdown, let its readers catch up, clean up.
+    """Spin one node: `run_nodes` with a single node."""
+    run_nodes(lambda: [make_node()], args, executor)
 
-    Before spinning, waits until each of the node's publishers has matched the `startup_readers`
-    parameter's number of readers (set by the orchestrator: the recorder), then prints READY.
-    At the end, waits (<= 3 s) until its messages are acknowledged (`wait_for_acks`).
+
+def run_nodes(make_nodes: Callable[[], list[Any]], args: list[str] | None = None,
+              executor: str = "events") -> None:
+    """Spin the nodes of one process until SIGINT, SIGTERM or shutdown; then clean up.
+
+    Before spinning, waits until each node's publishers have matched its `startup_readers`
+    parameter's number of readers (set by the orchestrator: the recorder), then prints READY per
+    node. At the end, waits (<= 3 s) until their messages are acknowledged (`wait_for_acks`).
 
     Args:
-        make_node: builds the node (after rclpy.init).
+        make_nodes: builds the nodes (after rclpy.init).
         args: command line (ROS arguments).
         executor: 'events' (rclpy.experimental.EventsExecutor: several times less CPU per
             message than the default executor) or 'single' (rclpy's SingleThreadedExecutor).
 
-    Prints the node's TICKSTATS line at exit if it has a `tick_stats` attribute, and CPUSTATS.
+    Prints each node's TICKSTATS line at exit if it has a `tick_stats` attribute, and CPUSTATS
+    (the process's, under the first node's name).
     """
     import signal
 
@@ -309,35 +321,43 @@ def run_node(make_node: Callable[[], Any], args: list[str] | None = None,
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda signum, frame: stop.append(signum))
-    node, cpu0, journal = None, None, None
+    nodes: list[Any] = []
+    journals: list[JournalWriter] = []
+    cpu0 = None
     try:
-        node = make_node()
-        journal = journal_publications(node)
+        nodes = make_nodes()
+        journals = [j for j in map(journal_publications, nodes) if j is not None]
         spinner = EventsExecutor() if executor == "events" else SingleThreadedExecutor()
-        spinner.add_node(node)
-        wait_for_readers(node, spinner, declare_startup_readers(node), stopped=lambda: bool(stop))
-        print(f"{READY} {node.get_name()}", flush=True)
+        for node in nodes:
+            spinner.add_node(node)
+        for node in nodes:
+            wait_for_readers(node, spinner, declare_startup_readers(node),
+                             stopped=lambda: bool(stop))
+        for node in nodes:
+            print(f"{READY} {node.get_name()}", flush=True)
         cpu0 = time.process_time()
-        with profiled(node.get_name()):
+        with profiled(nodes[0].get_name()):
             sweep = time.monotonic() + 0.1
             while rclpy.ok() and not stop:  # not spin(): EventsExecutor.spin() dispatches nothing
                 spinner.spin_once(timeout_sec=0.1)
                 if time.monotonic() >= sweep:  # a message no event announced: take it now
-                    take_leftovers(node)
+                    for node in nodes:
+                        take_leftovers(node)
                     sweep = time.monotonic() + 0.1
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        if node is not None:
+        for node in nodes:
             stats = getattr(node, "tick_stats", None)
             if stats is not None:
                 print(stats.line(), flush=True)
-            if cpu0 is not None:
-                print(f"CPUSTATS node={node.get_name()} cpu_s={time.process_time() - cpu0:.3f}",
-                      flush=True)
+        if nodes and cpu0 is not None:
+            print(f"CPUSTATS node={nodes[0].get_name()} cpu_s={time.process_time() - cpu0:.3f}",
+                  flush=True)
+        for node in nodes:
             if rclpy.ok():
                 wait_for_acks(node)
             node.destroy_node()
-        if journal is not None:
+        for journal in journals:
             journal.close()
         rclpy.try_shutdown()

@@ -44,8 +44,8 @@ from walkman_msgs_py import topics
 from walkman_msgs_py.params import declare_config
 from walkman_msgs_py.qos import make_publisher, make_subscription
 from walkman_msgs_py.records import COMPLETED, REJECTED
-from walkman_msgs_py.wire import EstimatedStateWire
 from walkman_msgs_py.validation import check_finite
+from walkman_msgs_py.wire import EstimatedStateWire
 
 Input = Callable[[float, tuple[FootPose, FootPose]], SequencerUpdate]
 
@@ -70,8 +70,12 @@ class FootstepPlannerNode(Node):
         tick_stats: per-estimate compute time (TICKSTATS line at shutdown).
     """
 
-    def __init__(self, sequencer: FootstepSequencer | None = None, **node_kwargs: Any) -> None:
-        """Declare the parameters, build (or take: tests) the sequencer, wire the topics."""
+    def __init__(self, sequencer: FootstepSequencer | None = None,
+                 subscribe_estimate: bool = True, **node_kwargs: Any) -> None:
+        """Declare the parameters, build (or take: tests) the sequencer, wire the topics.
+
+        /estimated_state unless `subscribe_estimate` is False: the caller feeds `on_estimate`.
+        """
         super().__init__("footstep_planner", **node_kwargs)
         self.node_config = declare_config(self, FootstepPlannerNodeConfig)
         config = declare_config(self, FootstepSequencerConfig)
@@ -84,7 +88,8 @@ class FootstepPlannerNode(Node):
         self._status_pub = make_publisher(self, topics.FOOTSTEP_STATUS)
         make_subscription(self, topics.CMD_VEL, self._on_cmd_vel)
         make_subscription(self, topics.FOOTSTEPS, self._on_footsteps)
-        make_subscription(self, topics.ESTIMATED_STATE, self._on_estimate, raw=True)
+        if subscribe_estimate:
+            make_subscription(self, topics.ESTIMATED_STATE, self.on_estimate, raw=True)
 
     def _on_cmd_vel(self, msg: object) -> None:
         command = cv.velocity_command_from_ros(msg)
@@ -94,7 +99,8 @@ class FootstepPlannerNode(Node):
         plan = cv.footstep_plan_from_ros(msg)
         self._pending.append(lambda t, soles: self.sequencer.footsteps(plan, t, soles))
 
-    def _on_estimate(self, data: bytes) -> None:
+    def on_estimate(self, data: bytes) -> None:
+        """One serialized /estimated_state in."""
         # decoded only when an input or a step event is due (~0.1 ms each at 1 kHz otherwise)
         t, previous = cdr_stamp_ns(data) * 1e-9, self._last_t
         self._last_t = max(t, previous)

@@ -28,12 +28,12 @@ from walkman_locomotion.planning.walking_pattern import WalkingPatternConfig as 
 from walkman_locomotion.planning.walking_pattern import WalkingPatternGenerator
 from walkman_msgs_py import conversions as cv
 from walkman_msgs_py import frames, topics
+from walkman_msgs_py.cdr import set_stamp
 from walkman_msgs_py.params import declare_config
 from walkman_msgs_py.qos import make_publisher, make_subscription
-from walkman_msgs_py.cdr import set_stamp
 from walkman_msgs_py.time import seconds_to_nanoseconds
-from walkman_msgs_py.wire import EstimatedStateWire, ReferenceWire
 from walkman_msgs_py.validation import check_finite
+from walkman_msgs_py.wire import EstimatedStateWire, ReferenceWire
 
 
 @dataclass(frozen=True)
@@ -58,8 +58,12 @@ class MpcPlannerNode(Node):
         tick_stats: per-estimate compute time (TICKSTATS line at shutdown).
     """
 
-    def __init__(self, generator: WalkingPatternGenerator | None = None, **kwargs: Any) -> None:
-        """Declare the parameters, take `generator` (tests) or build one at the first estimate."""
+    def __init__(self, generator: WalkingPatternGenerator | None = None,
+                 subscribe_estimate: bool = True, **kwargs: Any) -> None:
+        """Declare the parameters, take `generator` (tests) or build one at the first estimate.
+
+        /estimated_state unless `subscribe_estimate` is False: the caller feeds `on_estimate`.
+        """
         super().__init__("mpc_planner", **kwargs)
         self.config = declare_config(self, MpcPlannerConfig)
         self.generator = generator
@@ -73,7 +77,8 @@ class MpcPlannerNode(Node):
         self._zmp_pub = make_publisher(self, topics.ZMP_REFERENCE)
         self._path_pub = make_publisher(self, topics.COM_PATH)
         make_subscription(self, topics.ACTIVE_PLAN, self._on_plan)
-        make_subscription(self, topics.ESTIMATED_STATE, self._on_estimate, raw=True)
+        if subscribe_estimate:
+            make_subscription(self, topics.ESTIMATED_STATE, self.on_estimate, raw=True)
         self._estimate_wire, self._reference_wire = EstimatedStateWire(), ReferenceWire()
 
     def _on_plan(self, msg: object) -> None:
@@ -103,7 +108,8 @@ class MpcPlannerNode(Node):
             set_stamp(data, seconds_to_nanoseconds(t))
             self._reference_pub.publish(bytes(data))
 
-    def _on_estimate(self, data: bytes) -> None:  # raw: walkman_msgs_py.wire
+    def on_estimate(self, data: bytes) -> None:  # raw: walkman_msgs_py.wire
+        """One serialized /estimated_state in, its /wbc/reference out."""
         estimate = self._estimate_wire.from_cdr(data)
         if estimate.t <= self._last_t:  # a repeated estimate: same answer, the plan not advanced
             self._answer_again(estimate.t)

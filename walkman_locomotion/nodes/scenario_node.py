@@ -22,9 +22,8 @@ from walkman_locomotion.scenario.schedule import (
     velocity_record,
 )
 from walkman_locomotion.scenario.schema import FootstepCommand, VelocityCommand
-from walkman_msgs_py import cdr
+from walkman_msgs_py import cdr, topics
 from walkman_msgs_py import conversions as cv
-from walkman_msgs_py import topics
 from walkman_msgs_py.params import declare_config
 from walkman_msgs_py.qos import make_publisher, make_subscription
 

@@ -28,6 +28,7 @@ from walkman_locomotion.orchestrator.registry import (
     SIM_BRIDGE,
     NodeEntry,
     scenario_parameters,
+    shared_processes,
 )
 from walkman_locomotion.scenario.schema import Scenario
 
@@ -48,6 +49,7 @@ class PlannedNode:
     entry: NodeEntry
     params: dict[str, Any]
     params_file: Path
+    guests: tuple[PlannedNode, ...] = ()  # nodes run in this node's process (SHARED_PROCESSES)
 
     @property
     def module(self) -> str:
@@ -55,17 +57,13 @@ class PlannedNode:
         return self.entry.module
 
     def argv(self) -> list[str]:
-        """`python -m MODULE --ros-args -r __node:=KEY --params-file FILE`."""
-        return [
-            sys.executable,
-            "-m",
-            self.module,
-            "--ros-args",
-            "-r",
-            f"__node:={self.key}",
-            "--params-file",
-            str(self.params_file),
-        ]
+        """`python -m MODULE --ros-args -r __node:=KEY --params-file FILE`.
+
+        No renaming with guests: every node of the process keeps its own name (= its key).
+        """
+        rename = [] if self.guests else ["-r", f"__node:={self.key}"]
+        return [sys.executable, "-m", self.module, "--ros-args", *rename,
+                "--params-file", str(self.params_file)]
 
 
 def flatten(params: dict[str, Any], prefix: str = "") -> dict[str, Any]:
@@ -181,15 +179,35 @@ def plan_run(
             **user,
         }
         plan.append(PlannedNode(key, entry, params, out_dir / "params" / f"{key}.yaml"))
-    return plan
+    return share_processes(plan, reg)
+
+
+def share_processes(plan: list[PlannedNode], registry: dict[str, NodeEntry]) -> list[PlannedNode]:
+    """Fold each SHARED_PROCESSES group of `plan` into its first node.
+
+    That node then runs the group's module, the others as its guests.
+    """
+    groups = shared_processes([p.key for p in plan], registry)
+    guests = {k for group in groups for k in group[1:]}
+    by_key = {p.key: p for p in plan}
+    out = []
+    for node in plan:
+        group = next((g for g in groups if g[0] == node.key), None)
+        if group is not None:
+            node = dataclasses.replace(
+                node, entry=dataclasses.replace(node.entry, module=groups[group]),
+                guests=tuple(by_key[k] for k in group[1:]))
+        if node.key not in guests:
+            out.append(node)
+    return out
 
 
 def write_params_file(node: PlannedNode) -> Path:
-    """Write `/KEY: {ros__parameters: {...}}` (ROS 2 params file) and return its path."""
+    """Write `/KEY: {ros__parameters: {...}}` (ROS 2 params file) and return its path.
+
+    A section per guest too.
+    """
     node.params_file.parent.mkdir(parents=True, exist_ok=True)
-    node.params_file.write_text(
-        yaml.safe_dump(
-            {f"/{node.key}": {"ros__parameters": node.params}}, sort_keys=False, width=10_000
-        )
-    )
+    sections = {f"/{n.key}": {"ros__parameters": n.params} for n in (node, *node.guests)}
+    node.params_file.write_text(yaml.safe_dump(sections, sort_keys=False, width=10_000))
     return node.params_file

@@ -113,6 +113,20 @@ PLANNER_LOCKSTEP: dict[str, dict[str, Any]] = {
 ESTIMATE_READERS = ("mpc_planner", "footstep_planner", "forward_model_replanner")
 """Nodes subscribing /estimated_state (the wbc's `estimate_readers`, with the recorder)."""
 
+SHARED_PROCESSES: dict[tuple[str, ...], str] = {
+    ("mpc_planner", "footstep_planner"): "walkman_locomotion.nodes.planning_process",
+}
+"""Node keys run in one process (this module) when a run has all of them with their registry
+modules; the first key names the process and its log. Those nodes share one /estimated_state
+subscription (`nodes/planning_process.py`)."""
+
+
+def shared_processes(keys: list[str], registry: dict[str, NodeEntry]) -> dict[tuple[str, ...], str]:
+    """The SHARED_PROCESSES groups a run of `keys` (with `registry`) starts as one process."""
+    return {group: module for group, module in SHARED_PROCESSES.items()
+            if all(k in keys and k in registry and registry[k].module == NODE_MODULES[k].module
+                   for k in group)}
+
 
 DRIVER_MODULES = {
     "mujoco": "walkman_sim_bridge.node",
@@ -216,6 +230,9 @@ def scenario_parameters(
         params.update(PLANNER_LOCKSTEP.get(key, {}))
         if key == "wbc":  # its first tick waits until the planners (and recorder) read estimates
             recorded = recording and "/estimated_state" not in journaled
-            readers = sum(k in scenario.nodes for k in ESTIMATE_READERS) + int(recorded)
+            keys = list(scenario.nodes)
+            shared = sum(len(g) - 1 for g in shared_processes(keys, NODE_MODULES)
+                         if g[0] in ESTIMATE_READERS)  # one subscription per process
+            readers = sum(k in keys for k in ESTIMATE_READERS) - shared + int(recorded)
             params.update(estimate_readers=readers)
     return params
