@@ -166,3 +166,21 @@ def test_a_new_metric_is_one_decorated_function(run_dir: pathlib.Path) -> None:
         assert result["passed"] and result["value"] == pytest.approx(2001.0)
     finally:
         del METRICS["test_clock_messages_per_second"]
+
+
+def test_log_count_finds_a_node_sharing_its_process_by_its_logger_name(tmp_path) -> None:
+    from types import SimpleNamespace
+
+    from walkman_locomotion.scenario.walking_metrics import log_count
+
+    logs = tmp_path / "logs"
+    logs.mkdir()
+    (logs / "mpc_planner.log").write_text(
+        "[WARN] [footstep_planner]: cmd_vel rejected: cmd_vel.vx = nan\n"
+        "[WARN] [mpc_planner]: cmd_vel rejected: cmd_vel.vx = nan\n"
+        "[INFO] [footstep_planner]: active plan: 4 steps\n")
+    run = SimpleNamespace(path=tmp_path / "run.mcap")
+    assert log_count(run, None, node="footstep_planner", pattern="rejected") == 1.0
+    assert log_count(run, None, node="mpc_planner", pattern="rejected") == 2.0  # its own file
+    with pytest.raises(MetricError, match="nor lines of"):
+        log_count(run, None, node="wbc", pattern="rejected")

@@ -241,12 +241,21 @@ def foot_spin(
 
 @metric("log_count", unit="")
 def log_count(run: RunRecording, scenario: Scenario, *, node: str, pattern: str) -> float:
-    """Number of lines of the run's logs/<node>.log matching the regular expression `pattern`."""
-    path = run.path.parent / "logs" / f"{node}.log"
-    if not path.is_file():
-        raise MetricError(f"no log file {path}")
+    """Number of lines of the run's logs/<node>.log matching the regular expression `pattern`.
+
+    A node sharing its process (registry.SHARED_PROCESSES) has no log of its own: its lines are
+    those of the logs with its logger's name, `[<node>]`.
+    """
+    logs = run.path.parent / "logs"
+    path = logs / f"{node}.log"
+    if path.is_file():
+        lines = path.read_text(errors="replace").splitlines()
+    else:
+        lines = [line for p in sorted(logs.glob("*.log"))
+                 for line in p.read_text(errors="replace").splitlines() if f"[{node}]" in line]
+        if not lines:
+            raise MetricError(f"no log file {path}, nor lines of [{node}] in {logs}")
     regex = re.compile(pattern)
-    lines = path.read_text(errors="replace").splitlines()
     return float(sum(1 for line in lines if regex.search(line)))
 
 
