@@ -256,7 +256,10 @@ class McapRecorder:
         if self._own is not None:
             self._own.close()
         clock_ns = 0
-        rows = heapq.merge(*(self._journal_rows(p) for p in self._journals), key=lambda r: r[0])
+        sources = [self._journal_rows(p) for p in self._journals]
+        if self._own is not None:  # in arrival order; small (the graph's events and plots)
+            sources[0] = iter(sorted(sources[0], key=lambda r: r[0]))
+        rows = heapq.merge(*sources, key=lambda r: r[0])
         for t, cid, data in rows:
             topic = self._channels[cid][0]
             if topic == "/clock":
