@@ -107,7 +107,8 @@ class FootstepPlannerNode(Node):
         walking = self.sequencer.walking
         period = self.node_config.decision_period
         inputs_due = bool(self._pending) and (walking or decision_instant(t, previous, period))
-        if not inputs_due and t < self.sequencer.next_event:
+        applies_now = inputs_due and not (walking and period > 0.0)  # walking: at the touch-down
+        if not applies_now and t < self.sequencer.next_event:  # nothing can happen before it
             return
         estimate = self._estimate_wire.from_cdr(data)
         try:
