@@ -1,11 +1,14 @@
 """Benchmark the walking graph in lockstep: real-time factor, per-node tick times, MPC vs qpmpc.
 
-Runs a walking scenario (default `scenarios/walk_forward.yaml`: sim bridge + wbc + footstep_planner
-+ mpc_planner + scenario + recorder, every node its own process over DDS), then prints the
-real-time factor (sim time / wall time of the simulated part; target >= 1.0), the nodes'
-`TICKSTATS node=.. median_us=.. p99_us=.. n=..` lines from DIR/logs/<node>.log and how old the
-reference the wbc used was: the planners are in the lockstep (the wbc's `reference_lockstep`), so
-it is one tick (the reference of the previous estimate) on every tick. Then, unless `--no-mpc`,
+Runs a walking scenario (default `scenarios/walk_forward.yaml`: sim bridge + wbc + the planning
+process (footstep_planner + mpc_planner) + scenario + recorder, each its own process over DDS),
+then prints the real-time factor (sim time / wall time of the simulated part; target >= 1.0), the
+nodes' `TICKSTATS node=.. median_us=.. p99_us=.. n=..` lines from DIR/logs/<node>.log and how old
+the reference the wbc used was: the planners are in the lockstep (the wbc's `reference_lockstep`,
+`reference_lag` 2), so it is two ticks (the reference of the estimate before the last) on every
+tick. `--command-delay 1` sets the bridge's `command_delay` (the step applies the answer to the
+state before the last: one control period of actuation delay, the bridge steps while the wbc
+computes). Then, unless `--no-mpc`,
 the MPC solve times against the same LIPM problem in qpmpc (bench_mpc.py: a nominal walk and one
 with lateral pushes, `--mpc-repeat` replays). The machine's load average is printed first.
 Figures are printed, not asserted: they move a lot with machine load.
@@ -14,6 +17,7 @@ Figures are printed, not asserted: they move a lot with machine load.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import io
 import json
 import os
@@ -52,9 +56,12 @@ def reference_lag(path: pathlib.Path) -> tuple[float, float, float, float]:
     return float(np.median(lag)), float(np.percentile(lag, 99)), float(lag.max()), share
 
 
-def bench(scenario_path: pathlib.Path, out: pathlib.Path) -> None:
-    """One run; prints its figures."""
+def bench(scenario_path: pathlib.Path, out: pathlib.Path, command_delay: int | None = None) -> None:
+    """One run (the bridge's `command_delay` overridden unless None); prints its figures."""
     scenario = load_scenario(scenario_path)
+    if command_delay is not None:
+        bridge = {**scenario.nodes.get("sim_bridge", {}), "command_delay": command_delay}
+        scenario = dataclasses.replace(scenario, nodes={**scenario.nodes, "sim_bridge": bridge})
     summary = run_scenario(
         scenario, out, mode="lockstep", timeout=3000.0, console=Console(stream=io.StringIO())
     )
@@ -63,7 +70,7 @@ def bench(scenario_path: pathlib.Path, out: pathlib.Path) -> None:
     sim = summary.get("sim_duration", 0.0)
     loop_sim, loop_wall = info.get("loop_sim_duration", 0.0), info.get("loop_wall_duration", 0.0)
     print(
-        f"== {scenario.name}, lockstep: status {info['status']}, passed {summary['passed']}, "
+        f"== {scenario.name}, lockstep (command_delay {command_delay or 0}): status {info['status']}, passed {summary['passed']}, "
         f"real-time factor {summary.get('real_time_factor') or float('nan'):.3f} (loop: sim "
         f"{loop_sim:.2f} s in {loop_wall:.2f} s wall; target >= 1.0); the bridge process "
         f"{wall:.1f} s in all ({sim / wall:.3f}), run start-up {info['wall_duration'] - wall:.1f} s"
@@ -81,7 +88,7 @@ def bench(scenario_path: pathlib.Path, out: pathlib.Path) -> None:
         median, p99, worst, share = reference_lag(out / "run.mcap")
         print(
             f"   age of the reference the wbc used: median {median:.0f} ms, p99 {p99:.0f} ms, "
-            f"max {worst:.0f} ms (lockstep: 1 ms); {100 * share:.1f} % of the estimates answered"
+            f"max {worst:.0f} ms (lockstep: 2 ms); {100 * share:.1f} % of the estimates answered"
         )
     for c in summary.get("criteria", []):
         print(
@@ -99,12 +106,14 @@ def main() -> int:
     )
     parser.add_argument("--out", type=pathlib.Path, default=None, help="keep the run here")
     parser.add_argument("--no-mpc", action="store_true", help="skip the MPC vs qpmpc replay")
+    parser.add_argument("--command-delay", type=int, default=None,
+                        help="the bridge's command_delay [ticks] (default: the scenario's)")
     parser.add_argument("--mpc-repeat", type=int, default=3, help="replays of each MPC walk")
     args = parser.parse_args()
     print(f"load average (1, 5, 15 min) {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     with tempfile.TemporaryDirectory(prefix="walkman-bench-walk-") as tmp:
         try:
-            bench(args.scenario, (args.out or pathlib.Path(tmp)) / "walk")
+            bench(args.scenario, (args.out or pathlib.Path(tmp)) / "walk", args.command_delay)
             if not args.no_mpc:
                 import bench_mpc
 

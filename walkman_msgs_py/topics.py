@@ -15,11 +15,14 @@ from walkman_msgs_py import frames
 class Qos(Enum):
     """The QoS profiles the graph uses (see `qos.py` for the rclpy profiles)."""
 
-    SENSOR = "sensor"  # reliable, keep last 10, volatile: lockstep must not drop a state
+    STREAM = "stream"  # the 1 kHz state: written reliable, keep last 10, volatile (the recorder
+    # gets every sample); read best effort by the loop (SensorDataQoS: any driver matches; a
+    # reliable writer keeps no acknowledgement state for them: ~40 % less CPU a message)
+    SENSOR = "sensor"  # reliable, keep last 10, volatile (diagnostics, plots)
     COMMAND = "command"  # reliable, keep last 10, volatile
     LATCHED = "latched"  # reliable, keep last 1, transient local (late joiners get it)
     EVENTS = "events"  # reliable, keep last 100, volatile (footstep status, plans)
-    CLOCK = "clock"  # reliable, keep last 1 (rclpy's /clock subscriber is best effort: compatible)
+    CLOCK = "clock"  # written reliable, keep last 1; read best effort (as rclpy's own /clock reader)
 
 
 @dataclass(frozen=True)
@@ -49,15 +52,15 @@ class Topic:
 
 CLOCK = Topic("/clock", "rosgraph_msgs/msg/Clock", Qos.CLOCK, "", 1000.0, "sim_bridge",
               "simulation time, one per control tick")
-JOINT_STATES = Topic("/joint_states", "sensor_msgs/msg/JointState", Qos.SENSOR, "", 1000.0,
+JOINT_STATES = Topic("/joint_states", "sensor_msgs/msg/JointState", Qos.STREAM, "", 1000.0,
                      "sim_bridge / robot driver", "joint encoders q [rad], v [rad/s], measured torque [N m]")
-IMU = Topic("/imu", "sensor_msgs/msg/Imu", Qos.SENSOR, frames.IMU, 1000.0, "sim_bridge / robot driver",
+IMU = Topic("/imu", "sensor_msgs/msg/Imu", Qos.STREAM, frames.IMU, 1000.0, "sim_bridge / robot driver",
             "pelvis IMU: orientation (gravity aligned), angular velocity, specific force")
-LEFT_FT = Topic("/l_foot_ft", "geometry_msgs/msg/WrenchStamped", Qos.SENSOR, frames.LEFT_FT, 1000.0,
+LEFT_FT = Topic("/l_foot_ft", "geometry_msgs/msg/WrenchStamped", Qos.STREAM, frames.LEFT_FT, 1000.0,
                 "sim_bridge / robot driver", "left ankle F/T: wrench of the ground on the foot")
-RIGHT_FT = Topic("/r_foot_ft", "geometry_msgs/msg/WrenchStamped", Qos.SENSOR, frames.RIGHT_FT, 1000.0,
+RIGHT_FT = Topic("/r_foot_ft", "geometry_msgs/msg/WrenchStamped", Qos.STREAM, frames.RIGHT_FT, 1000.0,
                  "sim_bridge / robot driver", "right ankle F/T: wrench of the ground on the foot")
-GROUND_TRUTH = Topic("/ground_truth/odom", "nav_msgs/msg/Odometry", Qos.SENSOR, frames.WORLD, 1000.0,
+GROUND_TRUTH = Topic("/ground_truth/odom", "nav_msgs/msg/Odometry", Qos.STREAM, frames.WORLD, 1000.0,
                      "sim_bridge", "SIMULATION ONLY: true pelvis pose and twist (child base_link)", True)
 ROBOT_DESCRIPTION = Topic("/robot_description", "std_msgs/msg/String", Qos.LATCHED, "", 0.0,
                           "orchestrator (description publisher)", "URDF of the running robot")
@@ -77,7 +80,7 @@ REFERENCE = Topic("/wbc/reference", "walkman_msgs/msg/LocomotionReference", Qos.
                   "mpc_planner", "CoM, ZMP, feet and contact references for the wbc")
 DIAGNOSTICS = Topic("/wbc/diagnostics", "walkman_msgs/msg/WbcDiagnostics", Qos.SENSOR, frames.ODOM, 1000.0,
                     "wbc", "solve times, QP status, task errors, CoP/ZMP, contact wrenches")
-ESTIMATED_STATE = Topic("/estimated_state", "walkman_msgs/msg/EstimatedState", Qos.SENSOR, frames.ODOM, 1000.0,
+ESTIMATED_STATE = Topic("/estimated_state", "walkman_msgs/msg/EstimatedState", Qos.STREAM, frames.ODOM, 1000.0,
                         "wbc", "base and CoM estimate from IMU, encoders, F/T")
 ZMP_REFERENCE = Topic("/mpc/zmp_reference", "geometry_msgs/msg/PointStamped", Qos.SENSOR, frames.ODOM, 10.0,
                       "mpc_planner", "the MPC's current ZMP reference (for plots)")

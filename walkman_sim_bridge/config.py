@@ -134,6 +134,11 @@ class BridgeConfig:
 
     Attributes:
         mode: 'lockstep' (advance on the answer to the last state) or 'realtime' (wall paced).
+        command_delay: lockstep: the step from state k applies the answer to state k - this
+            [ticks]; 0: to state k itself (the controller and the simulator take turns); 1: one
+            control period of actuation delay, as on a robot's bus, and the simulator steps
+            while the controller computes (deterministic too). The first states are answered
+            by the answer to the initial state.
         duration: stop (exit 0) at this sim time [s]; 0 = run until stopped.
         command_timeout: realtime: no command for this long (wall) -> damping mode [s].
         damping_kd: joint damping of the safe command [N m s/rad].
@@ -143,7 +148,9 @@ class BridgeConfig:
             orchestrator's recorder: 1), so the recording misses nothing.
         startup_republish: once matched, the initial state is published, then again at this
             period until answered [s] (for a controller whose first answer could be lost; the
-            project's controllers hold their answer until it reaches the bridge and recorder).
+            project's controllers hold their answer until it reaches the bridge and recorder);
+            lockstep: a state left unanswered this long is published again too (the controllers
+            read the sensors best effort, `walkman_msgs_py.qos.reader_qos_for`).
         executor: 'single' (rclpy SingleThreadedExecutor) or 'events' (rclpy.experimental
             EventsExecutor).
         terrain: JSON list of terrain dicts (see terrain.py).
@@ -151,6 +158,7 @@ class BridgeConfig:
     """
 
     mode: str = "lockstep"
+    command_delay: int = 0  # [ticks]
     duration: float = 0.0  # [s]
     command_timeout: float = 0.1  # [s]
     damping_kd: float = 30.0  # [N m s/rad]
@@ -171,7 +179,7 @@ class BridgeConfig:
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0.0):
                 raise ConfigError(f"{name} = {value}, expected >= 0")
-        for name in ("expected_subscribers", "startup_readers"):
+        for name in ("command_delay", "expected_subscribers", "startup_readers"):
             if getattr(self, name) < 0:
                 raise ConfigError(f"{name} = {getattr(self, name)}, expected >= 0")
         self.world()  # raises on malformed JSON

@@ -2,7 +2,8 @@
 
 Publishes /imu, /l_foot_ft, /r_foot_ft, /joint_states (last of the sensors), /clock and
 (/ground_truth/odom) per tick;
-applies /joint_command (lockstep: the answer to the last state; realtime: wall-paced, damping after
+applies /joint_command (lockstep: the answer to the last state, or with `command_delay` 1 the one
+before it, stepping while the controller computes; realtime: wall-paced, damping after
 `command_timeout`). Prints `PROGRESS sim_time= rtf=` per wall second, `TICKSTATS ...` at exit:
     python -m walkman_sim_bridge.node --ros-args -p mode:=lockstep -p duration:=5.0
 """
@@ -10,6 +11,7 @@ applies /joint_command (lockstep: the answer to the last state; realtime: wall-p
 from __future__ import annotations
 
 import time
+from collections import OrderedDict
 from typing import Any
 
 import rclpy
@@ -44,15 +46,28 @@ class SimBridgeNode(Node):
         self._joint_states = next(pub for pub, _ in self._out if pub.topic_name == "/joint_states")
         self._commands = make_subscription(self, topics.JOINT_COMMAND, self._on_command, raw=True)
         self._realtime = bridge.mode == "realtime"
-        self._inbox: list[Any] = []  # commands since the last tick (lockstep: answers to it only)
+        self._inbox: list[Any] = []  # realtime: commands since the last tick
+        # lockstep: answers per state stamp, the last command_delay + 1 states published
+        self._answers: OrderedDict[int, list[Any]] = OrderedDict({self.msgs.stamp_ns: []})
         self._good: JointCommandRecord | None = None
         self.watchdog = CommandWatchdog(bridge.command_timeout, time.monotonic())
         self._progress = ProgressMeter(time.monotonic(), 0.0)
         self._end_tick = round(bridge.duration * self.sim.config.control_rate)
 
     def _on_command(self, data: bytes) -> None:  # raw: read by walkman_msgs_py.cdr
-        if self._realtime or (len(data) >= 12 and cdr.stamp_ns(data) == self.msgs.stamp_ns):
+        if self._realtime:
             self._inbox.append(data)
+        elif len(data) >= 12 and (answers := self._answers.get(cdr.stamp_ns(data))) is not None:
+            answers.append(data)
+
+    def _answered(self) -> list[Any]:
+        """Lockstep: the answers to the state the next step applies (command_delay states back);
+        if none but a later state's (that state or its answer was lost: DDS keeps the order of a
+        writer's samples), the latest answered state's."""
+        answers = list(self._answers.values())
+        if answers[0]:
+            return answers[0]
+        return next((a for a in reversed(answers) if a), answers[0])
 
     def publish(self) -> None:
         """Publish this tick's messages (serialized, refilled in place), in `msgs.in_order`."""
@@ -85,6 +100,10 @@ class SimBridgeNode(Node):
                 self.get_logger().warning(transition)
                 cmd = self._damping() if self.watchdog.damping else cmd
         self.msgs.fill(self.sim.step(cmd))
+        if not self._realtime:
+            self._answers[self.msgs.stamp_ns] = []
+            while len(self._answers) > self.bridge.command_delay + 1:
+                self._answers.popitem(last=False)
         self.publish()
         self.tick_stats.stop()
         if line := self._progress.update(time.monotonic(), self.sim.time):
@@ -100,9 +119,10 @@ class SimBridgeNode(Node):
 
     def run(self, executor: Any) -> None:
         """Once matched, publish the initial state (again every `startup_republish` s until, in
-        lockstep, answered); then tick until `duration` (returns) or shutdown."""
+        lockstep, answered); then tick until `duration` (returns) or shutdown. In lockstep a state
+        left unanswered `startup_republish` s is published again (a best-effort reader lost it)."""
         republish = None
-        while rclpy.ok() and not (republish and (self._realtime or self._inbox)):
+        while rclpy.ok() and not (republish and (self._realtime or self._answered())):
             if republish is None and self._matched():
                 republish = time.monotonic()
             if republish and time.monotonic() >= republish:
@@ -112,18 +132,26 @@ class SimBridgeNode(Node):
         self.watchdog.restart(time.monotonic())
         self._progress.restart(time.monotonic(), self.sim.time)
         period, deadline = 1.0 / self.sim.config.control_rate, time.monotonic()
+        bridge = self.bridge
         while rclpy.ok():
             if not self._realtime:
-                while not self._inbox and rclpy.ok():
+                since = time.monotonic()
+                while not (msgs := self._answered()) and rclpy.ok():
                     executor.spin_once(timeout_sec=0.1)
-                    if not self._inbox:  # an answer no event announced
+                    if not self._answered():  # an answer no event announced
                         common.take_leftovers(self)
+                    if not self._answered() and time.monotonic() - since > bridge.startup_republish:
+                        self.get_logger().warning(
+                            f"t={self.sim.time:.3f}: no answer for {bridge.startup_republish} s "
+                            "(wall): publishing the state again")
+                        self.publish()
+                        since = time.monotonic()
             else:
                 executor.spin_once(timeout_sec=0.0)  # a late tick still reads its commands
                 while (wait := deadline - time.monotonic()) > 0.0:
                     executor.spin_once(timeout_sec=wait)
                 deadline = max(deadline + period, time.monotonic() - 20 * period)  # catch up <= 20
-            msgs, self._inbox = self._inbox, []
+                msgs, self._inbox = self._inbox, []
             if not self.advance(msgs):  # a lagging recorder gets everything before we exit
                 print(self._progress.summary(), flush=True)
                 common.wait_for_acks(self, timeout=10.0)

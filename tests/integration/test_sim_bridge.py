@@ -148,7 +148,8 @@ def test_lockstep_advances_exactly_one_tick_per_answer(ros: tuple[ProcessGroup, 
     cmdr.spin(1.5)  # nothing more may come: the 25th answer gave state 25, which is unanswered
     assert cmdr.stamps() == [k * MS for k in range(n_answers + 1)], (cmdr.stamps(), bridge.tail())
     ticks = [_ns(m.header.stamp) for m in cmdr.states]
-    assert all(ticks.count(k * MS) == 1 for k in range(1, n_answers + 1))  # only tick 0 repeats
+    # only tick 0 and the unanswered last state repeat (again every startup_republish s)
+    assert all(ticks.count(k * MS) == 1 for k in range(1, n_answers))
     clock = sorted(set(cmdr.clock))  # keep-last-1 by contract: a reader may skip some
     assert set(clock) <= {k * MS for k in range(n_answers + 1)} and clock[-1] == n_answers * MS
 
@@ -206,6 +207,58 @@ def test_lockstep_rejects_a_nan_command_and_keeps_the_last_good_one(
     received = {_ns(m.header.stamp) // MS: np.array(m.position) for m in cmdr.states}
     for k in range(30):
         assert np.array_equal(received[k + 1], replica[k]), f"tick {k + 1} differs"
+    assert bridge.stop() == 0
+
+
+def test_lockstep_command_delay_applies_the_answer_to_the_state_before(
+    ros: tuple[ProcessGroup, Any],
+) -> None:
+    """command_delay 1: the step from state k applies the answer to state k-1 (the first two the
+    answer to state 0); a state never answered (lost) is replaced by the later state's answer."""
+    group, context = ros
+    bridge = start_bridge(group, mode="lockstep", expected_subscribers=1, command_delay=1)
+    q_wave = [Q0 + 0.02 * np.sin(0.3 * k) for k in range(40)]
+    sent: dict[int, Any] = {}
+
+    def answer(stamp: int) -> Any | None:
+        k = stamp // MS
+        if k >= 30 or k == 12:  # state 12 is never answered
+            return None
+        sent[k] = command(stamp, q_wave[k])
+        return sent[k]
+
+    cmdr = Commander(context, answer)
+    cmdr.spin(60.0, until=lambda: len(cmdr.stamps()) == 32)
+    cmdr.spin(0.3)  # the answer to state 29 made state 31, the last
+    assert cmdr.stamps() == [k * MS for k in range(32)], bridge.tail()
+    applied = {0: 0, 1: 0, 13: 13, 14: 13} | {k: k - 1 for k in range(2, 31) if k not in (13, 14)}
+    sim = MujocoSimulator(SimConfig())
+    sim.reset()
+    replica = [sim.step(record_of(sent[applied[k]])).joints.q for k in range(31)]
+    received = {_ns(m.header.stamp) // MS: np.array(m.position) for m in cmdr.states}
+    for k in range(31):
+        assert np.array_equal(received[k + 1], replica[k]), f"tick {k + 1} differs"
+    assert bridge.stop() == 0
+
+
+def test_lockstep_publishes_an_unanswered_state_again(ros: tuple[ProcessGroup, Any]) -> None:
+    """A state whose answer does not come within startup_republish (a best-effort reader lost
+    it) is published again; its answer then advances the loop."""
+    group, context = ros
+    bridge = start_bridge(group, mode="lockstep", expected_subscribers=1, startup_republish=0.3)
+    seen: dict[int, int] = {}
+
+    def answer(stamp: int) -> Any | None:
+        k = stamp // MS
+        seen[k] = seen.get(k, 0) + 1
+        return None if k >= 20 or (k == 12 and seen[k] == 1) else command(stamp)
+
+    cmdr = Commander(context, answer)
+    cmdr.spin(60.0, until=lambda: len(cmdr.stamps()) == 21)
+    cmdr.spin(0.2)
+    assert cmdr.stamps() == [k * MS for k in range(21)], bridge.tail()
+    assert seen[12] == 2 and all(seen[k] == 1 for k in range(1, 12)), seen
+    assert "publishing the state again" in bridge.tail(40)
     assert bridge.stop() == 0
 
 

@@ -96,6 +96,22 @@ def test_mode_override_reaches_the_bridge(scenario, tmp_path: pathlib.Path) -> N
     assert plan["sim_bridge"].params["mode"] == "realtime"
 
 
+def test_lockstep_pipelines_the_planners_and_a_scenario_may_delay_the_commands(
+    tmp_path: pathlib.Path,
+) -> None:
+    """Lockstep: the wbc uses the reference of its estimate before the last; the bridge applies
+    the answer to the last state unless the scenario sets a command_delay."""
+    walk = load_scenario(ROOT / "scenarios" / "walk_forward.yaml")
+    plan = {n.key: n for n in plan_run(walk, tmp_path, "lockstep")}
+    assert plan["wbc"].params["reference_lockstep"] and plan["wbc"].params["reference_lag"] == 2
+    assert "command_delay" not in plan["sim_bridge"].params  # the bridge's default: 0
+    realtime = {n.key: n for n in plan_run(walk, tmp_path, "realtime")}
+    assert "reference_lag" not in realtime["wbc"].params
+    own = dataclasses.replace(walk, nodes={**walk.nodes, "sim_bridge": {"command_delay": 1}})
+    assert {n.key: n for n in plan_run(own, tmp_path, "lockstep")}[
+        "sim_bridge"].params["command_delay"] == 1
+
+
 def test_world_json_is_what_the_bridge_parses(scenario, tmp_path: pathlib.Path) -> None:
     from walkman_sim_bridge.config import BridgeConfig
     from walkman_sim_bridge.perturbations import disturbance_from_dict

@@ -160,3 +160,66 @@ def test_wbc_node_in_reference_lockstep_waits_for_the_reference_of_its_last_esti
     executor.shutdown()
     node.destroy_node()
     driver.destroy_node()
+
+
+def test_wbc_node_with_reference_lag_2_answers_queued_states_in_order(
+    context: rclpy.Context,
+) -> None:
+    """reference_lag 2 (a simulator with command_delay 1 sends states 1 and 2 back to back): every
+    state is answered, in order, tick k with the reference of the estimate of k-2; a reference
+    that never comes (its estimate lost) is replaced by a later estimate's, without a timeout."""
+    from walkman_msgs_py.records import FootTarget, LocomotionReferenceRecord
+
+    sim = MujocoSimulator(SimConfig(variant="lower_body"))
+    driver = Node("driver", context=context)
+    pubs = {t.name: make_publisher(driver, t) for t in (
+        topics.JOINT_STATES, topics.IMU, topics.LEFT_FT, topics.RIGHT_FT, topics.REFERENCE)}
+    inbox: dict[str, list] = {"cmd": [], "est": []}
+    make_subscription(
+        driver, topics.JOINT_COMMAND, lambda m: inbox["cmd"].append(cv.joint_command_from_ros(m)))
+    make_subscription(driver, topics.ESTIMATED_STATE,
+                      lambda m: inbox["est"].append(cv.estimated_state_from_ros(m)))
+    overrides = [Parameter("reference_lockstep", value=True), Parameter("reference_lag", value=2),
+                 Parameter("reference_timeout", value=5.0)]
+    node = WbcNode(context=context, parameter_overrides=overrides)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(driver)
+    executor.add_node(node)
+
+    def spin(seconds: float, until=lambda: False) -> float:  # noqa: ANN001
+        start = time.monotonic()
+        while time.monotonic() - start < seconds and not until():
+            executor.spin_once(timeout_sec=0.01)
+        return time.monotonic() - start
+
+    def publish_reference(k: int) -> None:  # the reference of the estimate of tick k
+        est = inbox["est"][k]
+        feet = (FootTarget(est.soles[0]), FootTarget(est.soles[1]))
+        pubs[topics.REFERENCE.name].publish(cv.reference_to_ros(LocomotionReferenceRecord(
+            est.t, est.p_com, np.zeros(3), np.zeros(3), est.p_com, est.base.quat, feet,
+            (True, True))))
+
+    readings = [sim.reset()]
+    deadline = time.monotonic() + 30
+    while not inbox["cmd"]:  # tick 0: answered once the planner side (driver) is matched
+        assert time.monotonic() < deadline, "wbc did not start answering"
+        _publish(pubs, readings[0])
+        spin(0.05, lambda: bool(inbox["cmd"]))
+    spin(0.5, lambda: bool(inbox["est"]))
+    readings += [sim.step(inbox["cmd"][0]), sim.step(inbox["cmd"][0])]
+    _publish(pubs, readings[1])
+    _publish(pubs, readings[2])
+    assert spin(0.3) >= 0.3 and len(inbox["cmd"]) == 1  # both wait for the reference of tick 0
+    publish_reference(0)
+    spin(5.0, lambda: len(inbox["cmd"]) == 3 and len(inbox["est"]) == 3)
+    assert [c.t for c in inbox["cmd"]] == pytest.approx([r.t for r in readings])
+    readings.append(sim.step(inbox["cmd"][1]))
+    _publish(pubs, readings[3])  # needs the reference of tick 1, which never comes ...
+    assert spin(0.3) >= 0.3 and len(inbox["cmd"]) == 3
+    publish_reference(2)  # ... tick 2's does: taken at once
+    waited = spin(5.0, lambda: len(inbox["cmd"]) == 4)
+    assert len(inbox["cmd"]) == 4 and waited < 2.0 and node._timeouts == 0
+    assert inbox["cmd"][-1].t == pytest.approx(readings[3].t)
+    executor.shutdown()
+    node.destroy_node()
+    driver.destroy_node()

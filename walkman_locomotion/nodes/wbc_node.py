@@ -6,8 +6,9 @@ it, /estimated_state and /wbc/diagnostics (CDR written in place: `walkman_msgs_p
 repeated state (a driver's start-up re-publication) gets the same command again.
 
 The latest reference is used (none: the initial stance is held); with `reference_lockstep` (set
-in lockstep runs with an mpc_planner) the one of this node's estimate of tick k-1 for tick k: the
-planner computes while the simulator steps, deterministic whatever the load. The first state
+in lockstep runs with an mpc_planner) the one of this node's estimate of tick k - `reference_lag`
+for tick k: the planner computes while the simulator steps (lag 1) or while this node computes too
+(lag 2), deterministic whatever the load. The first state
 waits for `estimate_readers`; after `reference_timeout` s (wall) a tick goes on with the latest
 reference, logged. Parameters: `WbcNodeConfig`'s and `WbcConfig`'s (dotted: `qp.w_com`, ...).
 """
@@ -15,6 +16,7 @@ reference, logged. Parameters: `WbcNodeConfig`'s and `WbcConfig`'s (dotted: `qp.
 from __future__ import annotations
 
 import time
+from collections import deque
 from dataclasses import dataclass
 from typing import Any
 
@@ -37,14 +39,17 @@ from walkman_msgs_py.wire import DiagnosticsWriter, EstimatedStateWire, Referenc
 class WbcNodeConfig:
     """The wbc node's own parameters (the controller's are WbcConfig)."""
 
-    reference_lockstep: bool = False  # tick k waits for the reference of the estimate of tick k-1
+    reference_lockstep: bool = False  # tick k waits for the reference of an estimate before
+    reference_lag: int = 1  # [ticks] lockstep: tick k uses the reference of the estimate of k - lag
     reference_timeout: float = 10.0  # [s] wall clock, then the latest reference is used (logged)
     estimate_readers: int = 1  # lockstep: the first tick waits for this many estimate readers
 
     def __post_init__(self) -> None:
         """Reject a non-positive timeout or reader count."""
-        if not (self.reference_timeout > 0.0 and self.estimate_readers >= 1):
-            raise ConfigError(f"reference_timeout > 0 s and estimate_readers >= 1 expected: {self}")
+        if not (self.reference_timeout > 0.0 and self.estimate_readers >= 1
+                and self.reference_lag >= 1):
+            raise ConfigError("reference_timeout > 0 s, estimate_readers >= 1 and reference_lag "
+                              f">= 1 expected: {self}")
 
 
 class WbcNode(Node):
@@ -63,9 +68,11 @@ class WbcNode(Node):
         self.controller = controller or WholeBodyController(config)
         self.tick_stats = TickStats(self.get_name())
         self._reference: LocomotionReferenceRecord | None = None
-        self._waiting: SensorReadings | None = None  # a state waiting for its reference
+        self._waiting: deque[SensorReadings] = deque()  # states waiting for their reference
         self._wait_start = 0.0  # [s] monotonic
-        self._expected: int | None = None  # [ns] stamp of the reference the next tick needs
+        # [ns] stamps of the last reference_lag estimates: the next tick needs the oldest's reference
+        self._estimates: deque[int] = deque(maxlen=self.node_config.reference_lag)
+        self._references: dict[int, LocomotionReferenceRecord] = {}  # lockstep: by stamp [ns]
         self._answered: tuple[int, object] | None = None  # (stamp, command message)
         self._timeouts = 0
         self._command_pub = make_publisher(self, topics.JOINT_COMMAND)
@@ -87,7 +94,9 @@ class WbcNode(Node):
         self._last_status = OK
 
     def _on_reference(self, data: bytes) -> None:  # raw: walkman_msgs_py.wire
-        self._reference = self._reference_wire.from_cdr(data)
+        self._reference = reference = self._reference_wire.from_cdr(data)
+        if self.node_config.reference_lockstep:
+            self._references[seconds_to_nanoseconds(reference.t)] = reference
         self._try_step(timed_out=False)
 
     def _on_readings(self, readings: SensorReadings) -> None:
@@ -95,59 +104,85 @@ class WbcNode(Node):
         if self._answered is not None and self._answered[0] == stamp:
             self._command_pub.publish(self._answered[1])  # the driver did not get it: again
             return
-        if self._waiting is None or seconds_to_nanoseconds(self._waiting.t) != stamp:
-            self._wait_start = time.monotonic()
-        self._waiting = readings
+        waiting = self._waiting
+        if waiting and seconds_to_nanoseconds(waiting[-1].t) == stamp:
+            waiting[-1] = readings  # a re-publication
+        else:
+            if not self.node_config.reference_lockstep:
+                waiting.clear()  # the latest state only (the others' lockstep: never waits)
+            if not waiting:
+                self._wait_start = time.monotonic()
+            waiting.append(readings)  # lockstep, a simulator with command_delay: answer each
         self._try_step(timed_out=False)
 
     def _on_wait_timer(self) -> None:
-        if self._waiting is not None:
+        if self._waiting:
             self._try_step(time.monotonic() - self._wait_start > self.node_config.reference_timeout)
 
     def _ready(self) -> bool:
         """Lockstep: the first tick waits for the planner, the others for their reference."""
-        if self._expected is None:
+        if not self._estimates:
             readers = self._estimate_pub.get_subscription_count()
             return self._reference_sub.get_publisher_count() > 0 and (
                 readers >= self.node_config.estimate_readers
             )
-        ref = self._reference
-        return ref is not None and seconds_to_nanoseconds(ref.t) == self._expected
+        return self._lockstep_reference() is not None
+
+    def _lockstep_reference(self) -> LocomotionReferenceRecord | None:
+        """The reference of the oldest of the last `reference_lag` estimates; else a later
+        estimate's (that estimate or its reference was lost: DDS keeps a writer's order), else
+        None."""
+        expected = self._estimates[0]
+        if expected in self._references:
+            return self._references[expected]
+        later = [stamp for stamp in self._references if stamp > expected]
+        return self._references[max(later)] if later else None
 
     def _try_step(self, timed_out: bool) -> None:
-        readings = self._waiting
-        if readings is None:
-            return
+        while self._waiting and self._step(timed_out):
+            timed_out = False
+
+    def _step(self, timed_out: bool) -> bool:
+        """Answer the oldest waiting state if its reference is there (or `timed_out`)."""
+        readings = self._waiting[0]
         if self.node_config.reference_lockstep and not self._ready():
             if not timed_out:
-                return
+                return False
             self._timeouts += 1
             got = "none" if self._reference is None else f"{self._reference.t:.3f} s"
+            expected = self._estimates[0] if self._estimates else 0
             self.get_logger().warning(
                 f"t={readings.t:.3f}: no reference for the estimate of "
-                f"{(self._expected or 0) * 1e-9:.3f} s after "
+                f"{expected * 1e-9:.3f} s after "
                 f"{self.node_config.reference_timeout} s "
                 f"(wall); going on with the latest ({got}); {self._timeouts} timeouts so far"
             )
-        self._waiting = None
+        self._waiting.popleft()
+        self._wait_start = time.monotonic()
         self.tick_stats.start()
-        command = self.controller.command(readings, self._reference)
+        lockstep = self.node_config.reference_lockstep and self._estimates
+        reference = (lockstep and self._lockstep_reference()) or self._reference
+        command = self.controller.command(readings, reference)
         command_msg = self._write_command(command)
         self._command_pub.publish(command_msg)
         self.tick_stats.stop()
         for side in self.controller.early_touchdown.new:
-            early = "" if self._reference is None else f" {self._reference.contact_change_in:.3f} s"
+            early = "" if reference is None else f" {reference.contact_change_in:.3f} s"
             self.get_logger().info(
                 f"t={readings.t:.3f}: {('left', 'right')[side]} sole touched down{early} before "
                 "its schedule (early_touchdown: a contact from now on)")
         diagnostics, estimate = self.controller.report()  # the robot has its command already
         self._answered = (seconds_to_nanoseconds(readings.t), command_msg)
-        self._expected = seconds_to_nanoseconds(estimate.t)
+        if self.node_config.reference_lockstep:
+            self._estimates.append(seconds_to_nanoseconds(estimate.t))
+            for stamp in [s for s in self._references if s < self._estimates[0]]:
+                del self._references[stamp]
         self._estimate_pub.publish(self._estimate_wire.to_cdr(estimate))  # the planner's input first
         self._diagnostics_pub.publish(self._write_diagnostics(diagnostics))
         if diagnostics.status != self._last_status:  # log status changes, not every tick
             self.get_logger().info(f"status {diagnostics.status}: {diagnostics.message}")
             self._last_status = diagnostics.status
+        return True
 
 
 def main(args: list[str] | None = None) -> None:

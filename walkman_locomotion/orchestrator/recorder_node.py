@@ -28,7 +28,7 @@ from walkman_locomotion.orchestrator.recorder import McapRecorder, RecorderConfi
 from walkman_locomotion.orchestrator.tf_writer import TfWriter
 from walkman_msgs_py.errors import ContractError
 from walkman_msgs_py.params import declare_config
-from walkman_msgs_py.qos import qos_for
+from walkman_msgs_py.qos import qos_for, reader_qos_for
 from walkman_msgs_py.topics import TOPICS, message_class
 
 READY = "RECORDER READY"
@@ -60,8 +60,7 @@ class RecorderNode(Node):
     def _subscribe(self, name: str, type_name: str, reliability: Any, durability: Any) -> None:
         self._known.add(name)
         if name == "/clock" and name in self._excluded:  # journaled: still the unstamped's time
-            qos = QoSProfile(depth=self.config.depth, reliability=reliability,
-                             durability=durability)
+            qos = reader_qos_for(TOPICS[name])  # the latest time, not every sample
             self._subscriptions_by_topic[name] = self.create_subscription(
                 message_class(type_name), name, self.recorder.set_clock, qos, raw=True)
             return

@@ -105,7 +105,8 @@ NODE_MODULES: dict[str, NodeEntry] = {
 
 
 PLANNER_LOCKSTEP: dict[str, dict[str, Any]] = {
-    "wbc": {"reference_lockstep": True},  # tick k uses the reference of the estimate of k-1
+    # tick k uses the reference of the estimate of k-2: the planner computes while the wbc does
+    "wbc": {"reference_lockstep": True, "reference_lag": 2},
     "footstep_planner": {"decision_period": 0.1},  # [s] inputs at (n + 1/2) 0.1 s, or touch-downs
     "mpc_planner": {"plan_delay": 0.02},  # [s] a plan re-made at a touch-down is taken 20 ticks on
 }
