@@ -119,7 +119,8 @@ def main() -> int:
         run_side(args.role, args.reader == "reliable", args.ticks)
         return 0
     print(f"load average (1, 5, 15 min) {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
-    print(f"{N_TOPICS} JointState samples + 1 answer per tick, {args.ticks} ticks, reliable writers")
+    print(f"{N_TOPICS} JointState samples + 1 answer per tick, {args.ticks} ticks, "
+          "reliable writers")
     for _ in range(args.repeat):
         for reliable in (True, False):
             label = "reliable readers   " if reliable else "best-effort readers"

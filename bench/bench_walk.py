@@ -56,7 +56,9 @@ def reference_lag(path: pathlib.Path) -> tuple[float, float, float, float]:
     return float(np.median(lag)), float(np.percentile(lag, 99)), float(lag.max()), share
 
 
-def bench(scenario_path: pathlib.Path, out: pathlib.Path, command_delay: int | None = None) -> None:
+def bench(
+    scenario_path: pathlib.Path, out: pathlib.Path, command_delay: int | None = None
+) -> None:
     """One run (the bridge's `command_delay` overridden unless None); prints its figures."""
     scenario = load_scenario(scenario_path)
     if command_delay is not None:
@@ -70,7 +72,8 @@ def bench(scenario_path: pathlib.Path, out: pathlib.Path, command_delay: int | N
     sim = summary.get("sim_duration", 0.0)
     loop_sim, loop_wall = info.get("loop_sim_duration", 0.0), info.get("loop_wall_duration", 0.0)
     print(
-        f"== {scenario.name}, lockstep (command_delay {command_delay or 0}): status {info['status']}, passed {summary['passed']}, "
+        f"== {scenario.name}, lockstep (command_delay {command_delay or 0}): status "
+        f"{info['status']}, passed {summary['passed']}, "
         f"real-time factor {summary.get('real_time_factor') or float('nan'):.3f} (loop: sim "
         f"{loop_sim:.2f} s in {loop_wall:.2f} s wall; target >= 1.0); the bridge process "
         f"{wall:.1f} s in all ({sim / wall:.3f}), run start-up {info['wall_duration'] - wall:.1f} s"

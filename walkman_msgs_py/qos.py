@@ -11,7 +11,8 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from walkman_msgs_py.topics import Qos, Topic, message_class
 
 _PROFILES = {
-    Qos.STREAM: QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE,
+    Qos.STREAM: QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                           reliability=ReliabilityPolicy.RELIABLE,
                            durability=DurabilityPolicy.VOLATILE),
     Qos.SENSOR: QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE,
                            durability=DurabilityPolicy.VOLATILE),
@@ -27,9 +28,11 @@ _PROFILES = {
 
 
 _READER_PROFILES = {  # readers that want the latest sample, not every one (see topics.Qos)
-    Qos.STREAM: QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.BEST_EFFORT,
+    Qos.STREAM: QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                           reliability=ReliabilityPolicy.BEST_EFFORT,
                            durability=DurabilityPolicy.VOLATILE),
-    Qos.CLOCK: QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.BEST_EFFORT,
+    Qos.CLOCK: QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                          reliability=ReliabilityPolicy.BEST_EFFORT,
                           durability=DurabilityPolicy.VOLATILE),
 }
 
@@ -40,10 +43,12 @@ def qos_for(topic: Topic) -> QoSProfile:
 
 
 def reader_qos_for(topic: Topic) -> QoSProfile:
-    """A control loop reader's QoS of a contract topic: best effort for the 1 kHz state streams
-    and /clock (matches a reliable or a best-effort writer; a lockstep driver re-publishes a state
-    left unanswered, `startup_republish`; the wbc takes a later estimate's reference when one was
-    lost), else the topic's."""
+    """A control loop reader's QoS of a contract topic.
+
+    Best effort for the 1 kHz state streams and /clock (matches a reliable or a best-effort
+    writer; a lockstep driver re-publishes a state left unanswered, `startup_republish`; the wbc
+    takes a later estimate's reference when one was lost), else the topic's.
+    """
     return _READER_PROFILES.get(topic.qos, _PROFILES[topic.qos])
 
 
@@ -70,5 +75,5 @@ def make_publisher(node: Node, topic: Topic) -> Any:
 def make_subscription(node: Node, topic: Topic, callback: Callable[[Any], None], raw: bool = False) -> Any:
     """Create a subscription for a contract topic with its type and reader QoS (`reader_qos_for`;
     raw=True: bytes callback)."""
-    return node.create_subscription(message_class(topic.type), topic.name, callback, reader_qos_for(topic),
-                                    raw=raw)
+    return node.create_subscription(message_class(topic.type), topic.name, callback,
+                                    reader_qos_for(topic), raw=raw)

@@ -22,7 +22,7 @@ class Qos(Enum):
     COMMAND = "command"  # reliable, keep last 10, volatile
     LATCHED = "latched"  # reliable, keep last 1, transient local (late joiners get it)
     EVENTS = "events"  # reliable, keep last 100, volatile (footstep status, plans)
-    CLOCK = "clock"  # written reliable, keep last 1; read best effort (as rclpy's own /clock reader)
+    CLOCK = "clock"  # written reliable, keep last 1; read best effort (as rclpy's /clock reader)
 
 
 @dataclass(frozen=True)

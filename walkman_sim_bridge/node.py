@@ -61,9 +61,11 @@ class SimBridgeNode(Node):
             answers.append(data)
 
     def _answered(self) -> list[Any]:
-        """Lockstep: the answers to the state the next step applies (command_delay states back);
-        if none but a later state's (that state or its answer was lost: DDS keeps the order of a
-        writer's samples), the latest answered state's."""
+        """Lockstep: the answers to the state the next step applies (command_delay states back).
+
+        If none but a later state's (that state or its answer was lost: DDS keeps the order of a
+        writer's samples), the latest answered state's.
+        """
         answers = list(self._answers.values())
         if answers[0]:
             return answers[0]

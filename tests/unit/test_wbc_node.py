@@ -102,35 +102,9 @@ def test_wbc_node_in_reference_lockstep_waits_for_the_reference_of_its_last_esti
     estimate of tick k-1 has arrived, not before; without it, after reference_timeout (wall)."""
     from walkman_msgs_py.records import FootTarget, LocomotionReferenceRecord
 
-    sim = MujocoSimulator(SimConfig(variant="lower_body"))
-    driver = Node("driver", context=context)
-    pubs = {
-        t.name: make_publisher(driver, t)
-        for t in (
-            topics.JOINT_STATES, topics.IMU, topics.LEFT_FT, topics.RIGHT_FT, topics.REFERENCE
-        )
-    }
-    inbox: dict[str, list] = {"cmd": [], "est": []}
-    make_subscription(
-        driver, topics.JOINT_COMMAND, lambda m: inbox["cmd"].append(cv.joint_command_from_ros(m))
-    )
-    make_subscription(
-        driver,
-        topics.ESTIMATED_STATE,
-        lambda m: inbox["est"].append(cv.estimated_state_from_ros(m)),
-    )
     overrides = [Parameter("reference_lockstep", value=True),
                  Parameter("reference_timeout", value=0.5)]
-    node = WbcNode(context=context, parameter_overrides=overrides)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(driver)
-    executor.add_node(node)
-
-    def spin(seconds: float, until=lambda: False) -> float:  # noqa: ANN001
-        start = time.monotonic()
-        while time.monotonic() - start < seconds and not until():
-            executor.spin_once(timeout_sec=0.01)
-        return time.monotonic() - start
+    sim, driver, pubs, inbox, node, executor, spin = _lockstep_rig(context, overrides)
 
     def reference(t: float) -> LocomotionReferenceRecord:
         est = inbox["est"][-1]
@@ -170,27 +144,9 @@ def test_wbc_node_with_reference_lag_2_answers_queued_states_in_order(
     that never comes (its estimate lost) is replaced by a later estimate's, without a timeout."""
     from walkman_msgs_py.records import FootTarget, LocomotionReferenceRecord
 
-    sim = MujocoSimulator(SimConfig(variant="lower_body"))
-    driver = Node("driver", context=context)
-    pubs = {t.name: make_publisher(driver, t) for t in (
-        topics.JOINT_STATES, topics.IMU, topics.LEFT_FT, topics.RIGHT_FT, topics.REFERENCE)}
-    inbox: dict[str, list] = {"cmd": [], "est": []}
-    make_subscription(
-        driver, topics.JOINT_COMMAND, lambda m: inbox["cmd"].append(cv.joint_command_from_ros(m)))
-    make_subscription(driver, topics.ESTIMATED_STATE,
-                      lambda m: inbox["est"].append(cv.estimated_state_from_ros(m)))
     overrides = [Parameter("reference_lockstep", value=True), Parameter("reference_lag", value=2),
                  Parameter("reference_timeout", value=5.0)]
-    node = WbcNode(context=context, parameter_overrides=overrides)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(driver)
-    executor.add_node(node)
-
-    def spin(seconds: float, until=lambda: False) -> float:  # noqa: ANN001
-        start = time.monotonic()
-        while time.monotonic() - start < seconds and not until():
-            executor.spin_once(timeout_sec=0.01)
-        return time.monotonic() - start
+    sim, driver, pubs, inbox, node, executor, spin = _lockstep_rig(context, overrides)
 
     def publish_reference(k: int) -> None:  # the reference of the estimate of tick k
         est = inbox["est"][k]
@@ -223,3 +179,29 @@ def test_wbc_node_with_reference_lag_2_answers_queued_states_in_order(
     executor.shutdown()
     node.destroy_node()
     driver.destroy_node()
+
+
+def _lockstep_rig(context: rclpy.Context, overrides: list):  # noqa: ANN202
+    """(sim, driver node, publishers, inbox, wbc node, executor, spin) of a planner-lockstep test:
+    the driver publishes the sensors and the reference, collects commands and estimates."""
+    sim = MujocoSimulator(SimConfig(variant="lower_body"))
+    driver = Node("driver", context=context)
+    pubs = {t.name: make_publisher(driver, t) for t in (
+        topics.JOINT_STATES, topics.IMU, topics.LEFT_FT, topics.RIGHT_FT, topics.REFERENCE)}
+    inbox: dict[str, list] = {"cmd": [], "est": []}
+    make_subscription(
+        driver, topics.JOINT_COMMAND, lambda m: inbox["cmd"].append(cv.joint_command_from_ros(m)))
+    make_subscription(driver, topics.ESTIMATED_STATE,
+                      lambda m: inbox["est"].append(cv.estimated_state_from_ros(m)))
+    node = WbcNode(context=context, parameter_overrides=overrides)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(driver)
+    executor.add_node(node)
+
+    def spin(seconds: float, until=lambda: False) -> float:  # noqa: ANN001
+        start = time.monotonic()
+        while time.monotonic() - start < seconds and not until():
+            executor.spin_once(timeout_sec=0.01)
+        return time.monotonic() - start
+
+    return sim, driver, pubs, inbox, node, executor, spin

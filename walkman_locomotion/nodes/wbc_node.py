@@ -70,7 +70,7 @@ class WbcNode(Node):
         self._reference: LocomotionReferenceRecord | None = None
         self._waiting: deque[SensorReadings] = deque()  # states waiting for their reference
         self._wait_start = 0.0  # [s] monotonic
-        # [ns] stamps of the last reference_lag estimates: the next tick needs the oldest's reference
+        # [ns] stamps of the last reference_lag estimates: the next tick needs the oldest's
         self._estimates: deque[int] = deque(maxlen=self.node_config.reference_lag)
         self._references: dict[int, LocomotionReferenceRecord] = {}  # lockstep: by stamp [ns]
         self._answered: tuple[int, object] | None = None  # (stamp, command message)
@@ -129,9 +129,11 @@ class WbcNode(Node):
         return self._lockstep_reference() is not None
 
     def _lockstep_reference(self) -> LocomotionReferenceRecord | None:
-        """The reference of the oldest of the last `reference_lag` estimates; else a later
-        estimate's (that estimate or its reference was lost: DDS keeps a writer's order), else
-        None."""
+        """The reference of the oldest of the last `reference_lag` estimates, if it came.
+
+        Else a later estimate's (that estimate or its reference was lost: DDS keeps a writer's
+        order), else None.
+        """
         expected = self._estimates[0]
         if expected in self._references:
             return self._references[expected]
@@ -177,7 +179,7 @@ class WbcNode(Node):
             self._estimates.append(seconds_to_nanoseconds(estimate.t))
             for stamp in [s for s in self._references if s < self._estimates[0]]:
                 del self._references[stamp]
-        self._estimate_pub.publish(self._estimate_wire.to_cdr(estimate))  # the planner's input first
+        self._estimate_pub.publish(self._estimate_wire.to_cdr(estimate))  # the planner's input 1st
         self._diagnostics_pub.publish(self._write_diagnostics(diagnostics))
         if diagnostics.status != self._last_status:  # log status changes, not every tick
             self.get_logger().info(f"status {diagnostics.status}: {diagnostics.message}")
