@@ -2,9 +2,10 @@
 
 A driver process publishes 4 sensor-sized messages (JointState of 12 joints) per tick, as the
 bridge does, and waits for the answer; a controller process answers after the 4th. Reported per
-tick: the wall time of the round trip and each process's CPU. The writers are reliable with the
-contract's deep history (`walkman_msgs_py.qos.publisher_qos_for`); the readers reliable or best
-effort (`reader_qos_for`: the loop reads the 1 kHz streams best effort).
+tick: the wall time of the round trip and each process's CPU. The QoS profiles are the contract's
+(`walkman_msgs_py.qos`): the sensors' writers reliable with the deep history
+(`publisher_qos_for`), their readers reliable (`qos_for`) or best effort (`reader_qos_for`, what
+the loop uses); the answer is a /joint_command (reliable).
     python bench/bench_dds.py [--ticks 5000]
 Figures are printed, not asserted: they move with machine load.
 """
@@ -24,14 +25,6 @@ sys.path.insert(0, str(ROOT))
 N_TOPICS = 4
 
 
-def _qos(reliable: bool, depth: int):  # noqa: ANN202
-    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-
-    reliability = ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT
-    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth, reliability=reliability,
-                      durability=DurabilityPolicy.VOLATILE)
-
-
 def run_side(role: str, reliable_reader: bool, ticks: int) -> None:
     """One process: 'driver' (publishes, times) or 'controller' (answers)."""
     import rclpy
@@ -39,11 +32,16 @@ def run_side(role: str, reliable_reader: bool, ticks: int) -> None:
     from rclpy.serialization import serialize_message
     from sensor_msgs.msg import JointState
 
-    from walkman_msgs_py.qos import PUBLISHER_DEPTH
+    from walkman_msgs_py import topics
+    from walkman_msgs_py.qos import publisher_qos_for, qos_for, reader_qos_for
 
     rclpy.init()
     node = rclpy.create_node(f"bench_dds_{role}")
-    writer, reader = _qos(True, PUBLISHER_DEPTH), _qos(reliable_reader, 10)
+    sensors = topics.JOINT_STATES  # the contract's profiles, as the graph uses them
+    writer = publisher_qos_for(sensors)
+    reader = qos_for(sensors) if reliable_reader else reader_qos_for(sensors)
+    answer_writer, answer_reader = publisher_qos_for(topics.JOINT_COMMAND), qos_for(
+        topics.JOINT_COMMAND)
     state = JointState(name=[f"joint_{i}" for i in range(12)], position=[0.1] * 12,
                        velocity=[0.0] * 12, effort=[0.0] * 12)
     payload = serialize_message(state)
@@ -54,7 +52,8 @@ def run_side(role: str, reliable_reader: bool, ticks: int) -> None:
         pubs = [node.create_publisher(JointState, f"/bench_dds/s{i}", writer)
                 for i in range(N_TOPICS)]
         node.create_subscription(JointState, "/bench_dds/answer",
-                                 lambda _: count.__setitem__(0, count[0] + 1), reader, raw=True)
+                                 lambda _: count.__setitem__(0, count[0] + 1), answer_reader,
+                                 raw=True)
         while (any(p.get_subscription_count() == 0 for p in pubs)
                or node.count_publishers("/bench_dds/answer") == 0):
             executor.spin_once(timeout_sec=0.01)
@@ -72,7 +71,7 @@ def run_side(role: str, reliable_reader: bool, ticks: int) -> None:
         print(f"RESULT wall_us={1e6 * wall / ticks:.0f} cpu_us={1e6 * cpu / ticks:.0f}", flush=True)
         time.sleep(0.5)
     else:
-        answer = node.create_publisher(JointState, "/bench_dds/answer", writer)
+        answer = node.create_publisher(JointState, "/bench_dds/answer", answer_writer)
 
         def on_sample(_: bytes) -> None:
             count[0] += 1

@@ -39,10 +39,10 @@ user builds the same package with `colcon build`).
 - stream: the 1 kHz state (the driver's sensors, the wbc's estimate). Written reliable, keep last
   10, volatile (a reliable reader, the recorder, gets every sample); the loop reads them best
   effort (as `SensorDataQoS`: it matches a reliable or a best-effort driver, and a reliable writer
-  keeps no acknowledgement state for it: ~40 % less CPU per message, `bench/bench_dds.py`). In
+  keeps no acknowledgement state for it: ~40 % less of the writer's CPU, `bench/bench_dds.py`). In
   lockstep a lost sample costs time, not the run: the bridge publishes a state again when its
   answer does not come (`startup_republish`); the wbc takes the reference of a later estimate.
-- sensor / command: reliable, keep last 10, volatile (diagnostics and plots; the reference, commands).
+- sensor / command: reliable, keep last 10, volatile (diagnostics, plots; reference, commands).
 - latched: reliable, keep last 1, transient local (`/robot_description`, the active footstep plan).
 - events: reliable, keep last 100, volatile (footstep plans and status).
 - clock: written reliable, keep last 1; read best effort (as rclpy's own `/clock` subscriber).

@@ -27,14 +27,8 @@ _PROFILES = {
 }
 
 
-_READER_PROFILES = {  # readers that want the latest sample, not every one (see topics.Qos)
-    Qos.STREAM: QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
-                           reliability=ReliabilityPolicy.BEST_EFFORT,
-                           durability=DurabilityPolicy.VOLATILE),
-    Qos.CLOCK: QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                          reliability=ReliabilityPolicy.BEST_EFFORT,
-                          durability=DurabilityPolicy.VOLATILE),
-}
+BEST_EFFORT_READERS = (Qos.STREAM, Qos.CLOCK)
+"""Profiles a control loop reads best effort: the latest sample matters, not every one."""
 
 
 def qos_for(topic: Topic) -> QoSProfile:
@@ -49,7 +43,11 @@ def reader_qos_for(topic: Topic) -> QoSProfile:
     writer; a lockstep driver re-publishes a state left unanswered, `startup_republish`; the wbc
     takes a later estimate's reference when one was lost), else the topic's.
     """
-    return _READER_PROFILES.get(topic.qos, _PROFILES[topic.qos])
+    qos = _PROFILES[topic.qos]
+    if topic.qos in BEST_EFFORT_READERS:
+        qos = QoSProfile(history=qos.history, depth=qos.depth,
+                         reliability=ReliabilityPolicy.BEST_EFFORT, durability=qos.durability)
+    return qos
 
 
 # Publishers keep a deep history: a reliable writer drops a sample a slow reader (the recorder, starved
@@ -73,7 +71,9 @@ def make_publisher(node: Node, topic: Topic) -> Any:
 
 
 def make_subscription(node: Node, topic: Topic, callback: Callable[[Any], None], raw: bool = False) -> Any:
-    """Create a subscription for a contract topic with its type and reader QoS (`reader_qos_for`;
-    raw=True: bytes callback)."""
+    """Create a subscription for a contract topic with its type and reader QoS.
+
+    The QoS is `reader_qos_for`'s; raw=True: bytes callback.
+    """
     return node.create_subscription(message_class(topic.type), topic.name, callback,
                                     reader_qos_for(topic), raw=raw)

@@ -17,7 +17,7 @@ class Qos(Enum):
 
     STREAM = "stream"  # the 1 kHz state: written reliable, keep last 10, volatile (the recorder
     # gets every sample); read best effort by the loop (SensorDataQoS: any driver matches; a
-    # reliable writer keeps no acknowledgement state for them: ~40 % less CPU a message)
+    # reliable writer keeps no acknowledgement state for them: ~40 % less of its CPU a message)
     SENSOR = "sensor"  # reliable, keep last 10, volatile (diagnostics, plots)
     COMMAND = "command"  # reliable, keep last 10, volatile
     LATCHED = "latched"  # reliable, keep last 1, transient local (late joiners get it)

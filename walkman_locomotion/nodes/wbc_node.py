@@ -104,15 +104,13 @@ class WbcNode(Node):
         if self._answered is not None and self._answered[0] == stamp:
             self._command_pub.publish(self._answered[1])  # the driver did not get it: again
             return
-        waiting = self._waiting
+        waiting = self._waiting  # non-empty only in reference_lockstep
         if waiting and seconds_to_nanoseconds(waiting[-1].t) == stamp:
             waiting[-1] = readings  # a re-publication
         else:
-            if not self.node_config.reference_lockstep:
-                waiting.clear()  # the latest state only (the others' lockstep: never waits)
             if not waiting:
                 self._wait_start = time.monotonic()
-            waiting.append(readings)  # lockstep, a simulator with command_delay: answer each
+            waiting.append(readings)  # each answered, in order (a driver with command_delay 1)
         self._try_step(timed_out=False)
 
     def _on_wait_timer(self) -> None:
@@ -162,8 +160,9 @@ class WbcNode(Node):
         self._waiting.popleft()
         self._wait_start = time.monotonic()
         self.tick_stats.start()
-        lockstep = self.node_config.reference_lockstep and self._estimates
-        reference = (lockstep and self._lockstep_reference()) or self._reference
+        reference = self._reference
+        if self.node_config.reference_lockstep and self._estimates:
+            reference = self._lockstep_reference() or reference  # None: timed out, the latest
         command = self.controller.command(readings, reference)
         command_msg = self._write_command(command)
         self._command_pub.publish(command_msg)
