@@ -77,6 +77,42 @@ def test_stamps_are_sim_time_header_or_clock(tmp_path: pathlib.Path) -> None:
     assert got["/robot_description"] == [10_000_000]  # no header: the /clock time when received
 
 
+def test_unstamped_before_the_first_clock_takes_its_time_and_none_at_all_is_zero(
+        tmp_path: pathlib.Path) -> None:
+    """DDS orders no two topics: a /cmd_vel may arrive while its tick's /clock is in repair."""
+    from walkman_locomotion.orchestrator import recorder as recorder_module
+
+    def log_times(path: pathlib.Path) -> dict[str, list[int]]:
+        with open(path, "rb") as f:
+            got: dict[str, list[int]] = {}
+            for _, channel, message in make_reader(f).iter_messages():
+                got.setdefault(channel.topic, []).append(message.log_time)
+        return got
+
+    rec = McapRecorder(tmp_path / "late_clock.mcap")
+    c_clock = rec.add_channel("/clock", "rosgraph_msgs/msg/Clock")
+    c_desc = rec.add_channel("/robot_description", "std_msgs/msg/String")
+    c_js = rec.add_channel("/joint_states", "sensor_msgs/msg/JointState")
+    rec.append(c_desc, bytes(serialize_message(String(data="<robot/>"))))
+    rec.append(c_js, joint_state(10 * NS, 0.0))  # stamped: written at once, at its stamp
+    assert rec.pending() >= 1
+    rec.set_clock(data := clock(10 * NS))
+    rec.append(c_clock, data)
+    rec.append(c_desc, bytes(serialize_message(String(data="<robot/>"))))
+    rec.close()
+    assert log_times(tmp_path / "late_clock.mcap") == {
+        "/robot_description": [10 * NS, 10 * NS], "/joint_states": [10 * NS], "/clock": [10 * NS]}
+
+    rec = McapRecorder(tmp_path / "no_clock.mcap")  # a graph without /clock: released at 0
+    c_desc = rec.add_channel("/robot_description", "std_msgs/msg/String")
+    n = recorder_module.PRE_CLOCK_HOLD + 5
+    for _ in range(n):
+        rec.append(c_desc, bytes(serialize_message(String(data="x"))))
+    assert rec.pending() <= n
+    rec.close()
+    assert log_times(tmp_path / "no_clock.mcap") == {"/robot_description": [0] * n}
+
+
 def test_rosbags_reads_the_file_and_decodes_every_message(tmp_path: pathlib.Path) -> None:
     path = tmp_path / "run.mcap"
     record(path).close()

@@ -4,6 +4,9 @@ Timestamps (a deliberate choice, so that replay is sim-time true): an MCAP messa
 and `publish_time` are the message's own header stamp when its type starts with a
 std_msgs/Header (or is a builtin_interfaces/Time, like /clock), read straight from the CDR bytes;
 otherwise the latest /clock time seen when it was received. Receive wall time is not stored.
+An unstamped message received before the first /clock (DDS orders no two topics: the first /clock
+may still be in repair when a topic published after it arrives) takes that /clock's time, not 0:
+the writer waits for it (a graph with no /clock: at 0, after `PRE_CLOCK_HOLD` messages).
 
 `append` only enqueues (it runs in the subscription callback, 1 kHz x ~7 topics); a writer thread
 drains the queue into the file. Chunks (~1 MB, zstd) make a killed run readable up to its last
@@ -42,6 +45,8 @@ from walkman_msgs_py import schemas
 from walkman_msgs_py.errors import ContractError
 
 log = logging.getLogger(__name__)
+PRE_CLOCK_HOLD = 1000  # messages queued before a first /clock when the graph has none
+_BEFORE_CLOCK = -1  # the queued clock time of a message received before the first /clock
 
 _COMPRESSION = {
     "zstd": CompressionType.ZSTD,
@@ -150,6 +155,9 @@ class McapRecorder:
         self._by_topic: dict[str, int] = {}
         self._schemas: dict[str, int] = {}
         self._clock_ns = 0
+        self._clocked = False  # a /clock was seen (or none will be)
+        self._first_clock_ns = 0
+        self._held = 0  # messages queued before the first /clock
         self.received = 0
         self.journaled = 0
         self._journals = [Path(j) for j in journals]
@@ -197,18 +205,32 @@ class McapRecorder:
         self._clock_ns = cdr_stamp_ns(data)
         if self.cpu_at_first is None:
             self.cpu_at_first = time.process_time()
+        if not self._clocked:
+            self._first_clock_ns = self._clock_ns
+            self._clocked = True  # after the time: the writer thread reads them in this order
 
     def append(self, channel_id: int, data: bytes) -> None:
         """Queue one serialized message (cheap: safe at kHz rates in a subscription callback)."""
         if self._journals and self._own is None:
             raise RuntimeError("a recorder merging journals needs its own_journal to append")
-        self._queue.append((channel_id, data, self._clock_ns))
         self.received += 1
+        if not self._clocked:  # its time, if unstamped, is the first /clock's: the writer waits
+            self._queue.append((channel_id, data, _BEFORE_CLOCK))
+            self._held += 1
+            if self._held >= PRE_CLOCK_HOLD:  # this graph has no /clock
+                self._clocked = True
+            return
+        self._queue.append((channel_id, data, self._clock_ns))
 
     def _drain(self) -> None:
         with self._lock:
             while self._queue:
-                cid, data, clock_ns = self._queue.popleft()
+                cid, data, clock_ns = self._queue[0]
+                if clock_ns == _BEFORE_CLOCK:
+                    if not self._clocked:
+                        break  # in order: what came after waits too
+                    clock_ns = self._first_clock_ns
+                self._queue.popleft()
                 topic, type_name, stamped = self._channels[cid]
                 try:
                     t = cdr_stamp_ns(data) if stamped else clock_ns
@@ -310,6 +332,7 @@ class McapRecorder:
             return
         self._stop.set()
         self._thread.join()
+        self._clocked = True  # no /clock came: at 0
         self._drain()
         with self._lock:
             if self._journals:
