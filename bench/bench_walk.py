@@ -5,13 +5,14 @@ process (footstep_planner + mpc_planner) + scenario + recorder, each its own pro
 then prints the real-time factor (sim time / wall time of the simulated part; target >= 1.0), the
 nodes' `TICKSTATS node=.. median_us=.. p99_us=.. n=..` lines from DIR/logs/<node>.log and how old
 the reference the wbc used was: the planners are in the lockstep (the wbc's `reference_lockstep`,
-`reference_lag` 2), so it is two ticks (the reference of the estimate before the last) on every
-tick. `--command-delay 1` sets the bridge's `command_delay` (the step applies the answer to the
-state before the last: one control period of actuation delay, the bridge steps while the wbc
-computes). Then, unless `--no-mpc`,
-the MPC solve times against the same LIPM problem in qpmpc (bench_mpc.py: a nominal walk and one
-with lateral pushes, `--mpc-repeat` replays). The machine's load average is printed first.
-Figures are printed, not asserted: they move a lot with machine load.
+`reference_lag` 2, `reference_period` 4 ms), so it is 2 to 5 ticks (the reference of the last
+estimate the planner answered, one per 4 ms, by the estimate before the last), carried by the wbc
+to the tick's time. `--command-delay 1` sets the bridge's `command_delay` (the step applies the
+answer to the state before the last: one control period of actuation delay, the bridge steps while
+the wbc computes). Then, unless `--no-mpc`, the MPC solve times against the same LIPM problem in
+qpmpc (bench_mpc.py: a nominal walk and one with lateral pushes, `--mpc-repeat` replays). The
+machine's load average is printed first. Figures are printed, not asserted: they move a lot with
+machine load.
 """
 
 from __future__ import annotations
@@ -38,21 +39,34 @@ from walkman_locomotion.scenario import load_scenario  # noqa: E402
 from walkman_locomotion.scenario.recording import RunRecording  # noqa: E402
 
 
-def reference_lag(path: pathlib.Path) -> tuple[float, float, float, float]:
-    """How old the reference the wbc used was: (median, p99, max [ms], share of ticks answered).
+def reference_lag(path: pathlib.Path,
+                  horizon: float = 0.01) -> tuple[float, float, float, float]:
+    """How old the reference the wbc used was: (median, p99, max [ms], references per estimate).
 
-    The wbc copies the reference CoM into /wbc/diagnostics `com_desired`; the reference with that
-    exact CoM names the estimate it answered, so tick stamp - reference stamp is its age.
+    The wbc carries the reference's CoM to the tick's time (`reference_extrapolation`: c + ċ dt
+    + c̈ dt²/2) into /wbc/diagnostics `com_desired`; the reference of the last 20 ms that gives
+    that CoM is the one it used, so tick stamp - reference stamp is its age.
     """
     run = RunRecording(path)
-    stamp = {(m.com_position.x, m.com_position.y, m.com_position.z): t
-             for t, m in run.messages("/wbc/reference")}
-    ages = [t - stamp[key] for t, m in run.messages("/wbc/diagnostics")
-            if (key := (m.com_desired.x, m.com_desired.y, m.com_desired.z)) in stamp]
+    refs = [(t, [(v.x, v.y, v.z) for v in (m.com_position, m.com_velocity, m.com_acceleration)])
+            for t, m in run.messages("/wbc/reference")]
+    if not refs:
+        return (float("nan"),) * 4  # type: ignore[return-value]
+    stamps = np.array([t for t, _ in refs])
+    p, v, a = (np.array([r[1][i] for r in refs]) for i in range(3))
+    ages = []
+    for t, m in run.messages("/wbc/diagnostics"):
+        near = np.flatnonzero((stamps <= t + 1e-9) & (stamps >= t - 0.02))
+        dt = np.minimum(t - stamps[near], horizon)[:, None]
+        com = p[near] + v[near] * dt + a[near] * (0.5 * dt * dt)
+        desired = np.array([m.com_desired.x, m.com_desired.y, m.com_desired.z])
+        match = near[np.abs(com - desired).max(axis=1) < 1e-9]
+        if match.size:
+            ages.append(t - stamps[match[-1]])
     if not ages:
         return (float("nan"),) * 4  # type: ignore[return-value]
     lag = np.array(ages) * 1e3
-    share = len(stamp) / max(run.times("/estimated_state").size, 1)
+    share = len(refs) / max(run.times("/estimated_state").size, 1)
     return float(np.median(lag)), float(np.percentile(lag, 99)), float(lag.max()), share
 
 
@@ -90,8 +104,9 @@ def bench(
     if (out / "run.mcap").is_file():
         median, p99, worst, share = reference_lag(out / "run.mcap")
         print(
-            f"   age of the reference the wbc used: median {median:.0f} ms, p99 {p99:.0f} ms, "
-            f"max {worst:.0f} ms (lockstep: 2 ms); {100 * share:.1f} % of the estimates answered"
+            f"   age of the reference the wbc used: median {median:.1f} ms, p99 {p99:.0f} ms, "
+            f"max {worst:.0f} ms (lockstep: 2-5 ms); {share:.3f} references per estimate "
+            "(reference_period 4 ms: 0.25)"
         )
     for c in summary.get("criteria", []):
         print(

@@ -28,6 +28,17 @@ def stamp_to_seconds(stamp: Time) -> float:
     return stamp.sec + stamp.nanosec / NS_PER_S
 
 
+def opens_period(stamp_ns: int, previous_ns: int | None, period_ns: int) -> bool:
+    """Whether an estimate stamped `stamp_ns` opens its `period_ns` window of sim time.
+
+    It does if the one before (`previous_ns`) was in an earlier window: a planner with that
+    `reference_period` answers it (period <= 0: every estimate).
+    """
+    if period_ns <= 0 or previous_ns is None:
+        return True
+    return stamp_ns // period_ns != previous_ns // period_ns
+
+
 def use_sim_time_overrides(use_sim_time: bool = True) -> list:
     """Parameter overrides that make a node follow /clock (for nodes built in tests)."""
     from rclpy.parameter import Parameter

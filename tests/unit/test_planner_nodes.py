@@ -332,3 +332,24 @@ def test_mpc_planner_answers_every_estimate_once(context: rclpy.Context) -> None
     assert [r.t for r in d.references] == pytest.approx(stamps)
     np.testing.assert_array_equal(d.references[3].p_com, d.references[2].p_com)
     d.close()
+
+
+def test_mpc_planner_with_a_reference_period_answers_its_first_estimate_only(
+        context: rclpy.Context) -> None:
+    """reference_period 3 ms: the estimates of 0, 3 and 6 ms are answered (a repeated one again),
+    the others not: the wbc carries the last reference forward."""
+    stance = (FootPose(np.array([0.0, L, 0.0])), FootPose(np.array([0.0, -L, 0.0])))
+    generator = WalkingPatternGenerator(WalkingPatternConfig(footsteps=FC), 0.0, *stance)
+    mpc = keep(MpcPlannerNode(generator, context=context, parameter_overrides=[
+        Parameter("reference_period", value=0.003)]))
+    d = Driver(context, mpc)
+    d.matched(topics.ESTIMATED_STATE.name)
+    # (stamp, references by then): a repeat is answered again if it was answered; 2 ms late: not
+    sent = [(0.0, 1), (0.001, 1), (0.002, 1), (0.003, 2), (0.003, 3), (0.004, 3), (0.005, 3),
+            (0.006, 4), (0.002, 4)]
+    for t, n in sent:
+        d.estimate(t)
+        d.spin_until(lambda n=n: len(d.references) >= n, what=f"reference {n} at {t}")
+    d.executor.spin_once(timeout_sec=0.2)
+    assert [r.t for r in d.references] == pytest.approx([0.0, 0.003, 0.003, 0.006])
+    d.close()

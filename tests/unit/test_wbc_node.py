@@ -181,6 +181,46 @@ def test_wbc_node_with_reference_lag_2_answers_queued_states_in_order(
     driver.destroy_node()
 
 
+def test_wbc_node_with_a_reference_period_waits_only_for_the_planned_estimates(
+    context: rclpy.Context,
+) -> None:
+    """reference_period 3 ms, lag 2: tick k uses the reference of the last estimate the planner
+    answers (the first of each 3 ms) by k-2: ticks 1-4 that of 0 ms, tick 5 waits for 3 ms's."""
+    from walkman_msgs_py.records import FootTarget, LocomotionReferenceRecord
+
+    overrides = [Parameter("reference_lockstep", value=True), Parameter("reference_lag", value=2),
+                 Parameter("reference_period", value=0.003),
+                 Parameter("reference_timeout", value=5.0)]
+    sim, driver, pubs, inbox, node, executor, spin = _lockstep_rig(context, overrides)
+
+    def publish_reference(k: int) -> None:  # the reference of the estimate of tick k
+        est = inbox["est"][k]
+        feet = (FootTarget(est.soles[0]), FootTarget(est.soles[1]))
+        pubs[topics.REFERENCE.name].publish(cv.reference_to_ros(LocomotionReferenceRecord(
+            est.t, est.p_com, np.zeros(3), np.zeros(3), est.p_com, est.base.quat, feet,
+            (True, True))))
+
+    readings = sim.reset()
+    deadline = time.monotonic() + 30
+    while not inbox["cmd"]:  # tick 0: answered once the planner side (driver) is matched
+        assert time.monotonic() < deadline, "wbc did not start answering"
+        _publish(pubs, readings)
+        spin(0.05, lambda: bool(inbox["cmd"]))
+    spin(0.5, lambda: bool(inbox["est"]))
+    for k in range(1, 6):
+        readings = sim.step(inbox["cmd"][-1])
+        _publish(pubs, readings)
+        if k in (1, 5):  # waits for the reference of the estimate of 0 ms, then of 3 ms
+            assert spin(0.3) >= 0.3 and len(inbox["cmd"]) == k, k
+            publish_reference(0 if k == 1 else 3)
+        spin(5.0, lambda k=k: len(inbox["cmd"]) == k + 1 and len(inbox["est"]) == k + 1)
+        assert inbox["cmd"][-1].t == pytest.approx(readings.t), k
+    assert node._timeouts == 0
+    executor.shutdown()
+    node.destroy_node()
+    driver.destroy_node()
+
+
 def _lockstep_rig(context: rclpy.Context, overrides: list):  # noqa: ANN202
     """(sim, driver node, publishers, inbox, wbc node, executor, spin) of a planner-lockstep test:
     the driver publishes the sensors and the reference, collects commands and estimates."""

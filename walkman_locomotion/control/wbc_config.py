@@ -203,6 +203,9 @@ class WbcConfig:
     # a swing foot that is descending and loaded (F/T contact) is a contact from then on: blind
     # steps up land before the schedule's touch-down
     early_touchdown: bool = False
+    # [s] a reference stamped before the tick is carried forward to it (second order, contact
+    # flags on schedule: control/reference_extrapolation.py), by at most this; 0: tracked as is
+    reference_extrapolation: float = 0.01
     # the QP's model update, assembly and solve in the compiled kernel (control/native/; the same
     # problem and solution); the Python QP if False or if the kernel cannot be built
     native: bool = True
@@ -219,6 +222,9 @@ class WbcConfig:
         _positive("stance_transition", self.stance_transition)
         _positive("sway_frequency", self.sway_frequency)
         _positive("sway_ramp", self.sway_ramp)
+        if not 0.0 <= self.reference_extrapolation <= 0.1:
+            raise ConfigError(f"reference_extrapolation={self.reference_extrapolation}: "
+                              "expected in [0, 0.1] s")
         _one_per_name("posture_joints", self.posture_joints, self.posture_angles,
                       "finite angles", math.isfinite)
         if len(self.sway_amplitude) != 3 or not all(math.isfinite(a) for a in self.sway_amplitude):

@@ -33,6 +33,7 @@ from walkman_locomotion.control.joint_command import JointCommandIntegrator
 from walkman_locomotion.control.native import kernel as native_kernel
 from walkman_locomotion.control.native.estimator import NativeBaseStateEstimator
 from walkman_locomotion.control.native.qp import NativeWbcQP
+from walkman_locomotion.control.reference_extrapolation import advanced
 from walkman_locomotion.control.stance import StanceHold
 from walkman_locomotion.control.tasks import WbcTargets, with_joints
 from walkman_locomotion.control.wbc_config import WbcConfig
@@ -194,15 +195,21 @@ class WholeBodyController:
             )
         if reference is not None and reference is self._last_reference:
             rejected = False  # the same record as the last tick (planners publish slower): checked
-            targets = self._last_targets
         else:
             rejected = reference is not None and not reference_is_finite(reference)
             if rejected:  # a malformed reference is dropped: keep the last good one (or the stance)
                 reference = self._last_reference
             else:
-                self._last_reference = reference
-            targets = None if reference is None else self._targets(reference)
-            self._last_targets = targets
+                self._last_reference, self._last_targets = reference, None
+        horizon = self.config.reference_extrapolation
+        if reference is None:
+            targets = None
+        elif horizon > 0.0 and reference.t < readings.t:  # carried to this tick's time
+            targets = self._targets(advanced(reference, readings.t, horizon))
+        else:
+            if self._last_targets is None:
+                self._last_targets = self._targets(reference)
+            targets = self._last_targets
         if targets is None:
             targets = self.stance.at(readings.t)
         elif self.config.early_touchdown:

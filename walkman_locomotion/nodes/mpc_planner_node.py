@@ -4,8 +4,9 @@ The footstep planner node decides what is walked and when (/footstep_plan/active
 it: LIPM MPC (eq. 3.4-3.5; 3.7-3.8 with `walking.optimize_footsteps`), re-planning (§3.2.4,
 `walking.replanning.strategy`), swing trajectories, re-anchoring at touch-downs (§3.3.1).
 
-Publishes one /wbc/reference per /estimated_state, stamped with it (the wbc's `reference_lockstep`
-waits for it; on a planning failure the last one again), both read and written as CDR bytes
+Publishes one /wbc/reference per /estimated_state (with `reference_period`, per period: for its
+first estimate), stamped with it (the wbc's `reference_lockstep` waits for it; on a planning
+failure the last one again), both read and written as CDR bytes
 (`walkman_msgs_py.wire`); at `plot_rate` Hz /mpc/zmp_reference and /mpc/com_path. A plan starting in
 the future is handed over at its start, one already started (re-made at a touch-down) `plan_delay`
 s after it: the same tick in every run. Parameters: `plot_rate`, `plan_delay`, `walking.*`.
@@ -28,10 +29,10 @@ from walkman_locomotion.planning.walking_pattern import WalkingPatternConfig as 
 from walkman_locomotion.planning.walking_pattern import WalkingPatternGenerator
 from walkman_msgs_py import conversions as cv
 from walkman_msgs_py import frames, topics
-from walkman_msgs_py.cdr import set_stamp
+from walkman_msgs_py.cdr import set_stamp, stamp_ns
 from walkman_msgs_py.params import declare_config
 from walkman_msgs_py.qos import make_publisher, make_subscription
-from walkman_msgs_py.time import seconds_to_nanoseconds
+from walkman_msgs_py.time import opens_period, seconds_to_nanoseconds
 from walkman_msgs_py.validation import check_finite
 from walkman_msgs_py.wire import EstimatedStateWire, ReferenceWire
 
@@ -42,12 +43,17 @@ class MpcPlannerConfig:
 
     plot_rate: float = 10.0  # [Hz] of sim time, /mpc/zmp_reference and /mpc/com_path
     plan_delay: float = 0.0  # [s] sim time from a started plan's start to its hand-over
+    # [s] sim time: the first estimate of each period is answered (0: every estimate); the wbc's
+    # `reference_period` must be the same in lockstep
+    reference_period: float = 0.0
     walking: PatternConfig = field(default_factory=PatternConfig)
 
     def __post_init__(self) -> None:
-        """Reject a non-positive rate, a delay outside [0, 1] s."""
-        if not (self.plot_rate > 0.0 and 0.0 <= self.plan_delay <= 1.0):
-            raise ConfigError(f"plot_rate > 0 Hz and plan_delay in [0, 1] s expected: {self}")
+        """Reject a non-positive rate, a delay outside [0, 1] s, a period outside [0, 0.1] s."""
+        if not (self.plot_rate > 0.0 and 0.0 <= self.plan_delay <= 1.0
+                and 0.0 <= self.reference_period <= 0.1):
+            raise ConfigError("plot_rate > 0 Hz, plan_delay in [0, 1] s and reference_period in "
+                              f"[0, 0.1] s expected: {self}")
 
 
 class MpcPlannerNode(Node):
@@ -69,7 +75,10 @@ class MpcPlannerNode(Node):
         self.generator = generator
         self.tick_stats = TickStats(self.get_name())
         self._pending: tuple[list[Footstep], float, float] | None = None  # steps, t0, hand-over
-        self._last_t = -np.inf  # [s] stamp of the last estimate answered
+        self._last_t = -np.inf  # [s] stamp of the last estimate
+        self._last_stamp: int | None = None  # [ns] the same
+        self._answered_stamp: int | None = None  # [ns] of the last estimate answered
+        self._period = seconds_to_nanoseconds(self.config.reference_period)
         self._last_reference: bytes | None = None  # its /wbc/reference, serialized
         self._a_com = np.zeros(3)  # c̈ is not measured: the last desired one closes the state
         self._next_plot = -np.inf
@@ -110,11 +119,18 @@ class MpcPlannerNode(Node):
 
     def on_estimate(self, data: bytes) -> None:  # raw: walkman_msgs_py.wire
         """One serialized /estimated_state in, its /wbc/reference out."""
-        estimate = self._estimate_wire.from_cdr(data)
-        if estimate.t <= self._last_t:  # a repeated estimate: same answer, the plan not advanced
-            self._answer_again(estimate.t)
+        stamp = stamp_ns(data)  # decoded only if answered (~40 us)
+        t = stamp * 1e-9
+        if t <= self._last_t:  # a repeated estimate: same answer, the plan not advanced
+            if stamp == self._answered_stamp:
+                self._answer_again(t)
             return
-        self._last_t = estimate.t
+        opens = opens_period(stamp, self._last_stamp, self._period)
+        self._last_t, self._last_stamp = t, stamp
+        if not opens:  # `reference_period`: the wbc carries the last reference forward
+            return
+        self._answered_stamp = stamp
+        estimate = self._estimate_wire.from_cdr(data)
         sole_values = [a for s in estimate.soles for a in (s.position, s.quat)]
         try:
             check_finite("estimated_state (c, ċ, soles)",

@@ -8,7 +8,9 @@ repeated state (a driver's start-up re-publication) gets the same command again.
 The latest reference is used (none: the initial stance is held); with `reference_lockstep` (set
 in lockstep runs with an mpc_planner) the one of this node's estimate of tick k - `reference_lag`
 for tick k: the planner computes while the simulator steps (lag 1) or while this node computes too
-(lag 2), deterministic whatever the load. The first state
+(lag 2), deterministic whatever the load; with a `reference_period` (the planner's), the last one
+the planner answered by then. The controller carries the reference to the tick's time
+(`reference_extrapolation`). The first state
 waits for `estimate_readers`; after `reference_timeout` s (wall) a tick goes on with the latest
 reference, logged. Parameters: `WbcNodeConfig`'s and `WbcConfig`'s (dotted: `qp.w_com`, ...).
 """
@@ -31,7 +33,7 @@ from walkman_msgs_py import topics
 from walkman_msgs_py.params import declare_config
 from walkman_msgs_py.qos import make_publisher, make_subscription
 from walkman_msgs_py.records import OK, LocomotionReferenceRecord, SensorReadings
-from walkman_msgs_py.time import seconds_to_nanoseconds
+from walkman_msgs_py.time import opens_period, seconds_to_nanoseconds
 from walkman_msgs_py.wire import DiagnosticsWriter, EstimatedStateWire, ReferenceWire
 
 
@@ -41,15 +43,17 @@ class WbcNodeConfig:
 
     reference_lockstep: bool = False  # tick k waits for the reference of an estimate before
     reference_lag: int = 1  # [ticks] lockstep: tick k uses the reference of the estimate of k - lag
+    # [s] lockstep: the planner answers the first estimate of each period (its `reference_period`)
+    reference_period: float = 0.0
     reference_timeout: float = 10.0  # [s] wall clock, then the latest reference is used (logged)
     estimate_readers: int = 1  # lockstep: the first tick waits for this many estimate readers
 
     def __post_init__(self) -> None:
-        """Reject a non-positive timeout or reader count."""
+        """Reject a non-positive timeout, reader count or lag, a period outside [0, 0.1] s."""
         if not (self.reference_timeout > 0.0 and self.estimate_readers >= 1
-                and self.reference_lag >= 1):
-            raise ConfigError("reference_timeout > 0 s, estimate_readers >= 1 and reference_lag "
-                              f">= 1 expected: {self}")
+                and self.reference_lag >= 1 and 0.0 <= self.reference_period <= 0.1):
+            raise ConfigError("reference_timeout > 0 s, estimate_readers >= 1, reference_lag >= 1 "
+                              f"and reference_period in [0, 0.1] s expected: {self}")
 
 
 class WbcNode(Node):
@@ -72,6 +76,9 @@ class WbcNode(Node):
         self._wait_start = 0.0  # [s] monotonic
         # [ns] stamps of the last reference_lag estimates: the next tick needs the oldest's
         self._estimates: deque[int] = deque(maxlen=self.node_config.reference_lag)
+        # [ns] those of them the planner answers (`reference_period`) and the one before
+        self._planned: deque[int] = deque(maxlen=self.node_config.reference_lag + 1)
+        self._period = seconds_to_nanoseconds(self.node_config.reference_period)
         self._references: dict[int, LocomotionReferenceRecord] = {}  # lockstep: by stamp [ns]
         self._answered: tuple[int, object] | None = None  # (stamp, command message)
         self._timeouts = 0
@@ -126,13 +133,22 @@ class WbcNode(Node):
             )
         return self._lockstep_reference() is not None
 
+    def _expected(self) -> int:
+        """[ns] The estimate whose reference tick k uses.
+
+        That of k - `reference_lag` or, with a `reference_period`, the last the planner answered
+        by then.
+        """
+        oldest = self._estimates[0]
+        return max((s for s in self._planned if s <= oldest), default=oldest)
+
     def _lockstep_reference(self) -> LocomotionReferenceRecord | None:
-        """The reference of the oldest of the last `reference_lag` estimates, if it came.
+        """The reference of the `_expected` estimate, if it came.
 
         Else a later estimate's (that estimate or its reference was lost: DDS keeps a writer's
         order), else None.
         """
-        expected = self._estimates[0]
+        expected = self._expected()
         if expected in self._references:
             return self._references[expected]
         later = [stamp for stamp in self._references if stamp > expected]
@@ -150,7 +166,7 @@ class WbcNode(Node):
                 return False
             self._timeouts += 1
             got = "none" if self._reference is None else f"{self._reference.t:.3f} s"
-            expected = self._estimates[0] if self._estimates else 0
+            expected = self._expected() if self._estimates else 0
             self.get_logger().warning(
                 f"t={readings.t:.3f}: no reference for the estimate of "
                 f"{expected * 1e-9:.3f} s after "
@@ -175,8 +191,12 @@ class WbcNode(Node):
         diagnostics, estimate = self.controller.report()  # the robot has its command already
         self._answered = (seconds_to_nanoseconds(readings.t), command_msg)
         if self.node_config.reference_lockstep:
-            self._estimates.append(seconds_to_nanoseconds(estimate.t))
-            for stamp in [s for s in self._references if s < self._estimates[0]]:
+            stamp = seconds_to_nanoseconds(estimate.t)
+            if opens_period(stamp, self._estimates[-1] if self._estimates else None, self._period):
+                self._planned.append(stamp)
+            self._estimates.append(stamp)
+            expected = self._expected()
+            for stamp in [s for s in self._references if s < expected]:
                 del self._references[stamp]
         self._estimate_pub.publish(self._estimate_wire.to_cdr(estimate))  # the planner's input 1st
         self._diagnostics_pub.publish(self._write_diagnostics(diagnostics))

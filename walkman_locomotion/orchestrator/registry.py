@@ -104,11 +104,14 @@ NODE_MODULES: dict[str, NodeEntry] = {
 }
 
 
+REFERENCE_PERIOD = 0.004  # [s] the lockstep planner's: 250 Hz of references, carried to each tick
 PLANNER_LOCKSTEP: dict[str, dict[str, Any]] = {
-    # tick k uses the reference of the estimate of k-2: the planner computes while the wbc does
-    "wbc": {"reference_lockstep": True, "reference_lag": 2},
+    # tick k uses the reference of the estimate of k-2 (the planner computes while the wbc does),
+    # or the last the planner answered by then: it answers one estimate per REFERENCE_PERIOD
+    "wbc": {"reference_lockstep": True, "reference_lag": 2, "reference_period": REFERENCE_PERIOD},
     "footstep_planner": {"decision_period": 0.1},  # [s] inputs at (n + 1/2) 0.1 s, or touch-downs
-    "mpc_planner": {"plan_delay": 0.02},  # [s] a plan re-made at a touch-down is taken 20 ticks on
+    # [s] a plan re-made at a touch-down is taken 20 ticks on
+    "mpc_planner": {"plan_delay": 0.02, "reference_period": REFERENCE_PERIOD},
 }
 """What a lockstep run with an mpc_planner adds: the planners join the lockstep (deterministic)."""
 ESTIMATE_READERS = ("mpc_planner", "footstep_planner", "forward_model_replanner")
