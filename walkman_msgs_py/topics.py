@@ -77,8 +77,8 @@ ACTIVE_PLAN = Topic("/footstep_plan/active", "walkman_msgs/msg/FootstepPlan", Qo
 FOOTSTEP_STATUS = Topic("/footstep_status", "walkman_msgs/msg/FootstepStatus", Qos.EVENTS, frames.ODOM, 0.0,
                         "footstep_planner", "step started / completed (commanded and measured) / rejected")
 REFERENCE = Topic("/wbc/reference", "walkman_msgs/msg/LocomotionReference", Qos.COMMAND, frames.ODOM, 1000.0,
-                  "mpc_planner", "CoM, ZMP, feet and contact references for the wbc (one per estimate; "
-                  "per `reference_period` if set: 250 Hz in lockstep runs)")
+                  "mpc_planner", "CoM, ZMP, feet and contact references for the wbc (one per "
+                  "estimate; per `reference_period` if set: 250 Hz in lockstep runs)")
 DIAGNOSTICS = Topic("/wbc/diagnostics", "walkman_msgs/msg/WbcDiagnostics", Qos.SENSOR, frames.ODOM, 1000.0,
                     "wbc", "solve times, QP status, task errors, CoP/ZMP, contact wrenches")
 ESTIMATED_STATE = Topic("/estimated_state", "walkman_msgs/msg/EstimatedState", Qos.STREAM, frames.ODOM, 1000.0,
