@@ -100,29 +100,16 @@ def test_wbc_node_in_reference_lockstep_waits_for_the_reference_of_its_last_esti
 ) -> None:
     """reference_lockstep: the state of tick k is answered once the reference stamped with the
     estimate of tick k-1 has arrived, not before; without it, after reference_timeout (wall)."""
-    from walkman_msgs_py.records import FootTarget, LocomotionReferenceRecord
-
     overrides = [Parameter("reference_lockstep", value=True),
                  Parameter("reference_timeout", value=0.5)]
     sim, driver, pubs, inbox, node, executor, spin = _lockstep_rig(context, overrides)
 
-    def reference(t: float) -> LocomotionReferenceRecord:
-        est = inbox["est"][-1]
-        feet = (FootTarget(est.soles[0]), FootTarget(est.soles[1]))
-        return LocomotionReferenceRecord(t, est.p_com, np.zeros(3), np.zeros(3), est.p_com,
-                                         est.base.quat, feet, (True, True))
-
     readings = sim.reset()
-    deadline = time.monotonic() + 30
-    while not inbox["cmd"]:  # tick 0: answered once the planner side (driver) is matched
-        assert time.monotonic() < deadline, "wbc did not start answering"
-        _publish(pubs, readings)
-        spin(0.05, lambda: bool(inbox["cmd"]))
-    spin(0.5, lambda: bool(inbox["est"]))
+    _answer_tick_0(pubs, readings, inbox, spin)
     readings = sim.step(inbox["cmd"][-1])
     _publish(pubs, readings)
     assert spin(0.3) >= 0.3 and len(inbox["cmd"]) == 1  # tick 1 waits for its reference
-    pubs[topics.REFERENCE.name].publish(cv.reference_to_ros(reference(inbox["est"][-1].t)))
+    _publish_reference_of(pubs, inbox["est"][-1])
     spin(5.0, lambda: len(inbox["cmd"]) == 2)
     assert inbox["cmd"][-1].t == pytest.approx(readings.t)  # answered with the reference of t0
     spin(0.5, lambda: len(inbox["est"]) == 2)
@@ -142,26 +129,15 @@ def test_wbc_node_with_reference_lag_2_answers_queued_states_in_order(
     """reference_lag 2 (a simulator with command_delay 1 sends states 1 and 2 back to back): every
     state is answered, in order, tick k with the reference of the estimate of k-2; a reference
     that never comes (its estimate lost) is replaced by a later estimate's, without a timeout."""
-    from walkman_msgs_py.records import FootTarget, LocomotionReferenceRecord
-
     overrides = [Parameter("reference_lockstep", value=True), Parameter("reference_lag", value=2),
                  Parameter("reference_timeout", value=5.0)]
     sim, driver, pubs, inbox, node, executor, spin = _lockstep_rig(context, overrides)
 
     def publish_reference(k: int) -> None:  # the reference of the estimate of tick k
-        est = inbox["est"][k]
-        feet = (FootTarget(est.soles[0]), FootTarget(est.soles[1]))
-        pubs[topics.REFERENCE.name].publish(cv.reference_to_ros(LocomotionReferenceRecord(
-            est.t, est.p_com, np.zeros(3), np.zeros(3), est.p_com, est.base.quat, feet,
-            (True, True))))
+        _publish_reference_of(pubs, inbox["est"][k])
 
     readings = [sim.reset()]
-    deadline = time.monotonic() + 30
-    while not inbox["cmd"]:  # tick 0: answered once the planner side (driver) is matched
-        assert time.monotonic() < deadline, "wbc did not start answering"
-        _publish(pubs, readings[0])
-        spin(0.05, lambda: bool(inbox["cmd"]))
-    spin(0.5, lambda: bool(inbox["est"]))
+    _answer_tick_0(pubs, readings[0], inbox, spin)
     readings += [sim.step(inbox["cmd"][0]), sim.step(inbox["cmd"][0])]
     _publish(pubs, readings[1])
     _publish(pubs, readings[2])
@@ -186,27 +162,16 @@ def test_wbc_node_with_a_reference_period_waits_only_for_the_planned_estimates(
 ) -> None:
     """reference_period 3 ms, lag 2: tick k uses the reference of the last estimate the planner
     answers (the first of each 3 ms) by k-2: ticks 1-4 that of 0 ms, tick 5 waits for 3 ms's."""
-    from walkman_msgs_py.records import FootTarget, LocomotionReferenceRecord
-
     overrides = [Parameter("reference_lockstep", value=True), Parameter("reference_lag", value=2),
                  Parameter("reference_period", value=0.003),
                  Parameter("reference_timeout", value=5.0)]
     sim, driver, pubs, inbox, node, executor, spin = _lockstep_rig(context, overrides)
 
     def publish_reference(k: int) -> None:  # the reference of the estimate of tick k
-        est = inbox["est"][k]
-        feet = (FootTarget(est.soles[0]), FootTarget(est.soles[1]))
-        pubs[topics.REFERENCE.name].publish(cv.reference_to_ros(LocomotionReferenceRecord(
-            est.t, est.p_com, np.zeros(3), np.zeros(3), est.p_com, est.base.quat, feet,
-            (True, True))))
+        _publish_reference_of(pubs, inbox["est"][k])
 
     readings = sim.reset()
-    deadline = time.monotonic() + 30
-    while not inbox["cmd"]:  # tick 0: answered once the planner side (driver) is matched
-        assert time.monotonic() < deadline, "wbc did not start answering"
-        _publish(pubs, readings)
-        spin(0.05, lambda: bool(inbox["cmd"]))
-    spin(0.5, lambda: bool(inbox["est"]))
+    _answer_tick_0(pubs, readings, inbox, spin)
     for k in range(1, 6):
         readings = sim.step(inbox["cmd"][-1])
         _publish(pubs, readings)
@@ -219,6 +184,26 @@ def test_wbc_node_with_a_reference_period_waits_only_for_the_planned_estimates(
     executor.shutdown()
     node.destroy_node()
     driver.destroy_node()
+
+
+def _publish_reference_of(pubs: dict, est) -> None:  # noqa: ANN001
+    """Publish a reference stamped with estimate `est`: hold its CoM and soles, both in contact."""
+    from walkman_msgs_py.records import FootTarget, LocomotionReferenceRecord
+
+    feet = (FootTarget(est.soles[0]), FootTarget(est.soles[1]))
+    pubs[topics.REFERENCE.name].publish(cv.reference_to_ros(LocomotionReferenceRecord(
+        est.t, est.p_com, np.zeros(3), np.zeros(3), est.p_com, est.base.quat, feet, (True, True))))
+
+
+def _answer_tick_0(pubs: dict, readings, inbox: dict, spin) -> None:  # noqa: ANN001
+    """Publish the initial state until the wbc answers it (once the planner side, the driver, is
+    matched) and its estimate has come."""
+    deadline = time.monotonic() + 30
+    while not inbox["cmd"]:
+        assert time.monotonic() < deadline, "wbc did not start answering"
+        _publish(pubs, readings)
+        spin(0.05, lambda: bool(inbox["cmd"]))
+    spin(0.5, lambda: bool(inbox["est"]))
 
 
 def _lockstep_rig(context: rclpy.Context, overrides: list):  # noqa: ANN202
