@@ -33,20 +33,21 @@ sys.path.insert(0, str(ROOT))
 
 from bench_stand import parse_logs  # noqa: E402
 
+from walkman_locomotion.control.wbc_config import WbcConfig  # noqa: E402
 from walkman_locomotion.orchestrator.progress import Console  # noqa: E402
 from walkman_locomotion.orchestrator.run import run_scenario  # noqa: E402
 from walkman_locomotion.scenario import load_scenario  # noqa: E402
 from walkman_locomotion.scenario.recording import RunRecording  # noqa: E402
 
 
-def reference_lag(path: pathlib.Path,
-                  horizon: float = 0.01) -> tuple[float, float, float, float]:
+def reference_lag(path: pathlib.Path) -> tuple[float, float, float, float]:
     """How old the reference the wbc used was: (median, p99, max [ms], references per estimate).
 
     The wbc carries the reference's CoM to the tick's time (`reference_extrapolation`: c + ċ dt
     + c̈ dt²/2) into /wbc/diagnostics `com_desired`; the reference of the last 20 ms that gives
     that CoM is the one it used, so tick stamp - reference stamp is its age.
     """
+    horizon = WbcConfig().reference_extrapolation
     run = RunRecording(path)
     refs = [(t, [(v.x, v.y, v.z) for v in (m.com_position, m.com_velocity, m.com_acceleration)])
             for t, m in run.messages("/wbc/reference")]

@@ -138,12 +138,14 @@ class WholeBodyController:
 
     # -- targets ----------------------------------------------------------------------------------
 
-    def _targets(self, reference: LocomotionReferenceRecord) -> WbcTargets:
+    def _targets(self, reference: LocomotionReferenceRecord,
+                 R_base: np.ndarray | None = None) -> WbcTargets:
+        """The QP's targets of `reference` (`R_base`: its pelvis orientation, if known)."""
         return WbcTargets(
             reference.p_com,
             reference.v_com,
             reference.a_com,
-            quat_xyzw_to_matrix(reference.quat_base),
+            quat_xyzw_to_matrix(reference.quat_base) if R_base is None else R_base,
             reference.feet,
             reference.contact,
             self._q_posture,
@@ -201,15 +203,14 @@ class WholeBodyController:
                 reference = self._last_reference
             else:
                 self._last_reference, self._last_targets = reference, None
-        horizon = self.config.reference_extrapolation
-        if reference is None:
-            targets = None
-        elif horizon > 0.0 and reference.t < readings.t:  # carried to this tick's time
-            targets = self._targets(advanced(reference, readings.t, horizon))
-        else:
+        targets = None
+        if reference is not None:
             if self._last_targets is None:
                 self._last_targets = self._targets(reference)
             targets = self._last_targets
+            horizon = self.config.reference_extrapolation
+            if horizon > 0.0 and reference.t < readings.t:  # carried to this tick's time
+                targets = self._targets(advanced(reference, readings.t, horizon), targets.R_base)
         if targets is None:
             targets = self.stance.at(readings.t)
         elif self.config.early_touchdown:

@@ -75,8 +75,7 @@ class MpcPlannerNode(Node):
         self.generator = generator
         self.tick_stats = TickStats(self.get_name())
         self._pending: tuple[list[Footstep], float, float] | None = None  # steps, t0, hand-over
-        self._last_t = -np.inf  # [s] stamp of the last estimate
-        self._last_stamp: int | None = None  # [ns] the same
+        self._last_stamp: int | None = None  # [ns] of the last estimate
         self._answered_stamp: int | None = None  # [ns] of the last estimate answered
         self._period = seconds_to_nanoseconds(self.config.reference_period)
         self._last_reference: bytes | None = None  # its /wbc/reference, serialized
@@ -89,6 +88,11 @@ class MpcPlannerNode(Node):
         if subscribe_estimate:
             make_subscription(self, topics.ESTIMATED_STATE, self.on_estimate, raw=True)
         self._estimate_wire, self._reference_wire = EstimatedStateWire(), ReferenceWire()
+
+    @property
+    def _last_t(self) -> float:
+        """[s] Stamp of the last estimate (-inf before the first)."""
+        return -np.inf if self._last_stamp is None else self._last_stamp * 1e-9
 
     def _on_plan(self, msg: object) -> None:
         plan = cv.footstep_plan_from_ros(msg)
@@ -121,12 +125,12 @@ class MpcPlannerNode(Node):
         """One serialized /estimated_state in, its /wbc/reference out."""
         stamp = stamp_ns(data)  # decoded only if answered (~40 us)
         t = stamp * 1e-9
-        if t <= self._last_t:  # a repeated estimate: same answer, the plan not advanced
-            if stamp == self._answered_stamp:
+        if self._last_stamp is not None and stamp <= self._last_stamp:  # a repeated estimate:
+            if stamp == self._answered_stamp:  # same answer, the plan not advanced
                 self._answer_again(t)
             return
         opens = opens_period(stamp, self._last_stamp, self._period)
-        self._last_t, self._last_stamp = t, stamp
+        self._last_stamp = stamp
         if not opens:  # `reference_period`: the wbc carries the last reference forward
             return
         self._answered_stamp = stamp
