@@ -7,6 +7,8 @@
 # `optimize_footsteps: false`) the same pushes make WALK-MAN fall ~2 s after the first one.
 # Not a criterion here: the measured |f_t| / f_z of a loaded foot peaks at 1.01 at an impact
 # (the floor's mu is 1.0; the loaded feet slide < 5 mm, which foot_slip checks).
+# Not robust yet: the recovery from the third push passes or falls with the planner's period
+# (passes at the lockstep's 4 ms, falls at 1, 2, 5 ms): bench/bench_push_robustness.py.
 name: walk_push
 description: lower body walks 2.4 m forward at 0.3 m/s, pushed 200 N x 0.1 s on the pelvis three times; steps to recover (optimized footsteps)
 robot: {variant: lower_body}
