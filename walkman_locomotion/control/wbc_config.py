@@ -206,6 +206,10 @@ class WbcConfig:
     # [s] a reference stamped before the tick is carried forward to it (second order, contact
     # flags on schedule: control/reference_extrapolation.py), by at most this; 0: tracked as is
     reference_extrapolation: float = 0.01
+    # [s] from the state's stamp to when its command acts (a robot's bus; in lockstep the bridge's
+    # `command_delay` ticks): the measured state and the reference are carried that far (the last
+    # QP's accelerations) before the QP (control/actuation_delay.py); 0: none
+    actuation_delay: float = 0.0
     # the QP's model update, assembly and solve in the compiled kernel (control/native/; the same
     # problem and solution); the Python QP if False or if the kernel cannot be built
     native: bool = True
@@ -225,6 +229,8 @@ class WbcConfig:
         if not 0.0 <= self.reference_extrapolation <= 0.1:
             raise ConfigError(f"reference_extrapolation={self.reference_extrapolation}: "
                               "expected in [0, 0.1] s")
+        if not 0.0 <= self.actuation_delay <= 0.01:
+            raise ConfigError(f"actuation_delay={self.actuation_delay}: expected in [0, 0.01] s")
         _one_per_name("posture_joints", self.posture_joints, self.posture_angles,
                       "finite angles", math.isfinite)
         if len(self.sway_amplitude) != 3 or not all(math.isfinite(a) for a in self.sway_amplitude):

@@ -27,6 +27,7 @@ import numpy as np
 import pinocchio as pin
 
 import walkman_description as wd
+from walkman_locomotion.control.actuation_delay import carried_state
 from walkman_locomotion.control.contact_geometry import cop_world, zmp_of_world_wrenches
 from walkman_locomotion.control.early_touchdown import EarlyTouchdown
 from walkman_locomotion.control.joint_command import JointCommandIntegrator
@@ -203,30 +204,34 @@ class WholeBodyController:
                 reference = self._last_reference
             else:
                 self._last_reference, self._last_targets = reference, None
+        delay = self.config.actuation_delay
+        t_acts = readings.t + delay  # when this command acts
+        q, v = state.q, state.v
+        if delay > 0.0 and self.last_solution is not None:  # the state it acts on
+            q, v = carried_state(self.robot.model, q, v, self.last_solution.a, delay)
         targets = None
         if reference is not None:
             if self._last_targets is None:
                 self._last_targets = self._targets(reference)
             targets = self._last_targets
             horizon = self.config.reference_extrapolation
-            if horizon > 0.0 and reference.t < readings.t:  # carried to this tick's time
-                targets = self._targets(advanced(reference, readings.t, horizon), targets.R_base)
+            if horizon > 0.0 and reference.t < t_acts:  # carried to when the command acts
+                targets = self._targets(advanced(reference, t_acts, horizon), targets.R_base)
         if targets is None:
-            targets = self.stance.at(readings.t)
+            targets = self.stance.at(t_acts)
         elif self.config.early_touchdown:
             targets = self.early_touchdown.apply(targets, state.contact)
-        self.qp.update_model(state.q, state.v)
+        self.qp.update_model(q, v)
         t1 = time.perf_counter()
         try:
-            sol = self.qp.solve(state.q, state.v, targets)
+            sol = self.qp.solve(q, v, targets)
         except InfeasibleQP as exc:
             self.last_error = exc.with_traceback(None)  # no frames kept alive: a leak at exit
             self._failures += 1
             return self._fallback(readings, QP_FAILED, str(exc), state)
         self._failures = 0
         self.last_solution = sol
-        cmd = self.joint.command(readings.t, state.q[7:], state.v[6:], sol.a[6:], sol.tau,
-                                 sol.command)
+        cmd = self.joint.command(readings.t, q[7:], v[6:], sol.a[6:], sol.tau, sol.command)
         status, message = (
             (OK, "") if reference is not None else (NO_REFERENCE, "holding the initial stance")
         )
