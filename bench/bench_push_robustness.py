@@ -1,15 +1,17 @@
 """How robust is push recovery? A scenario (default `scenarios/walk_push.yaml`) in lockstep over a
-grid of planner periods and footstep weights, one run each, with a pass / fail table.
+grid of planner periods, footstep weights and push strengths, one run each, with a pass / fail
+table.
 
-The planners' and the wbc's `reference_period` (the registry's 4 ms in lockstep) and the
-footstep MPC's δ (`walking.footstep_mpc.footstep_weight`, eq. 3.7) are overridden per run; nothing
-else changes. A controller whose recovery has margin passes the whole grid; a pass at one setting
-and a fall at its neighbours says the scenario's outcome is decided by chance (the recovery is
-chaotic), whatever its criteria at the default setting say. Per run it prints pass / FALL / fail,
-the largest touch-down offset from the nominal step (`touchdown_position_error`) and the criteria
-that failed. Figures are printed, not asserted; one run takes ~25-35 s here.
+The planners' and the wbc's `reference_period` (the registry's 4 ms in lockstep), the footstep
+MPC's δ (`walking.footstep_mpc.footstep_weight`, eq. 3.7) and a factor on every disturbance's
+force and torque are overridden per run; nothing else changes. A controller whose recovery has
+margin passes the whole grid; a pass at one setting and a fall at its neighbours says the
+scenario's outcome is decided by chance (the recovery is chaotic), whatever its criteria at the
+default setting say. Per run it prints pass / FALL / fail, the largest touch-down offset from the
+nominal step (`touchdown_position_error`) and the criteria that failed. Figures are printed, not
+asserted; one run takes ~25-35 s here.
 
-    python bench/bench_push_robustness.py [--periods 1 2 4 5] [--weights 10 15 20 30]
+    python bench/bench_push_robustness.py [--periods 1 2 4 5] [--weights 10 30] [--push 1 1.5]
 """
 
 from __future__ import annotations
@@ -31,15 +33,22 @@ from walkman_locomotion.scenario import load_scenario  # noqa: E402
 from walkman_locomotion.scenario.schema import Scenario  # noqa: E402
 
 
-def variant(scenario: Scenario, period_ms: float, footstep_weight: float | None) -> Scenario:
-    """`scenario` with the reference period [ms] of the wbc and mpc_planner and the footstep δ."""
+def variant(scenario: Scenario, period_ms: float, footstep_weight: float | None,
+            push: float = 1.0) -> Scenario:
+    """`scenario` with the reference period [ms] of the wbc and mpc_planner, the footstep δ and
+    its disturbances' wrenches times `push`."""
     nodes = copy.deepcopy(scenario.nodes)
     for key in ("wbc", "mpc_planner"):
         nodes.setdefault(key, {})["reference_period"] = period_ms * 1e-3
     if footstep_weight is not None:
         walking = nodes["mpc_planner"].setdefault("walking", {})
         walking.setdefault("footstep_mpc", {})["footstep_weight"] = footstep_weight
-    return dataclasses.replace(scenario, nodes=nodes)
+    pushes = tuple(
+        dataclasses.replace(d, force=tuple(push * f for f in d.force),
+                            torque=tuple(push * m for m in d.torque))
+        for d in scenario.disturbances
+    )
+    return dataclasses.replace(scenario, nodes=nodes, disturbances=pushes)
 
 
 def one_run(scenario: Scenario, out: pathlib.Path) -> str:
@@ -69,17 +78,20 @@ def main() -> int:
                         help="reference periods [ms]")
     parser.add_argument("--weights", type=float, nargs="+", default=None,
                         help="footstep weights δ [1/m^2] (default: the scenario's)")
+    parser.add_argument("--push", type=float, nargs="+", default=[1.0],
+                        help="factors on the disturbances' forces (default 1: the scenario's)")
     args = parser.parse_args()
     scenario = load_scenario(args.scenario)
     passed = total = 0
     with tempfile.TemporaryDirectory(prefix="walkman-bench-push-") as tmp:
-        for weight in args.weights or [None]:
-            for period in args.periods:
-                label = f"δ {'scenario' if weight is None else f'{weight:g}':>8}, {period:g} ms"
-                out = pathlib.Path(tmp) / f"w{weight}_p{period}"
-                cell = one_run(variant(scenario, period, weight), out)
-                passed, total = passed + cell.startswith("pass"), total + 1
-                print(f"{scenario.name} {label}: {cell}", flush=True)
+        grid = [(w, p, f) for f in args.push for w in args.weights or [None] for p in args.periods]
+        for weight, period, push in grid:
+            label = (f"δ {'scenario' if weight is None else f'{weight:g}':>8}, {period:g} ms, "
+                     f"pushes x{push:g}")
+            out = pathlib.Path(tmp) / f"w{weight}_p{period}_f{push}"
+            cell = one_run(variant(scenario, period, weight, push), out)
+            passed, total = passed + cell.startswith("pass"), total + 1
+            print(f"{scenario.name} {label}: {cell}", flush=True)
     print(f"{passed} of {total} runs passed")
     return 0
 
