@@ -16,7 +16,8 @@
 # acceptance after each touch-down. Straighter did not stay up: planned at 1.03 m, or at 1.0 m
 # with the CoM height weight 2.5x, the knee reached its stop and WALK-MAN fell at ~4.5 s; with
 # walk_forward's 0.8 s steps the knee stretched too fast after each touch-down and the feet slid
-# 2-3 cm. Not in the CI suite.
+# 2-3 cm. Also tried (2026-12-23), knee medians: planned at 0.97 m 0.33 rad; com_kd 20 0.23
+# (ZMP 1 um outside); 0.98 m with com_kp 80 0.19 (ZMP 0.5 mm outside). Not in the CI suite.
 name: walk_straight_legs
 description: lower body walks 2.25 m on stretched stance legs (LIPM planned above reach, 1.5 s steps); not passing yet (knee median)
 robot: {variant: lower_body}
