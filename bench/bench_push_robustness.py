@@ -35,12 +35,13 @@ from walkman_locomotion.scenario.schema import Scenario  # noqa: E402
 
 def variant(scenario: Scenario, period_ms: float, footstep_weight: float | None,
             push: float = 1.0) -> Scenario:
-    """`scenario` with the reference period [ms] of the wbc and mpc_planner, the footstep δ and
-    its disturbances' wrenches times `push`."""
+    """`scenario` with the reference period [ms] of its wbc and mpc_planner, the footstep δ and
+    its disturbances' wrenches times `push` (a node the scenario does not run is not added)."""
     nodes = copy.deepcopy(scenario.nodes)
     for key in ("wbc", "mpc_planner"):
-        nodes.setdefault(key, {})["reference_period"] = period_ms * 1e-3
-    if footstep_weight is not None:
+        if key in nodes:
+            nodes[key]["reference_period"] = period_ms * 1e-3
+    if footstep_weight is not None and "mpc_planner" in nodes:
         walking = nodes["mpc_planner"].setdefault("walking", {})
         walking.setdefault("footstep_mpc", {})["footstep_weight"] = footstep_weight
     pushes = tuple(

@@ -106,4 +106,4 @@ def test_the_controller_answers_the_state_carried_over_its_delay() -> None:
         sim.close()
     print(f"q_ref differences: {worst_plain:.2e} carried, {worst_measured:.2e} measured [rad]")
     assert worst_plain < 1e-6, worst_plain  # the QP's tolerance (warm starts differ at tick 0)
-    assert worst_measured > 3e-5, worst_measured  # ~ v d: the carry is no no-op
+    assert worst_measured > 3e-5, worst_measured  # ~ v d: the carry is not a no-op

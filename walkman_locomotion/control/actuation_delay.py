@@ -9,7 +9,7 @@ accelerations are the last QP solution's q̈, so the QP gets
 (⊕: Pinocchio's integration on the free flyer's SE(3) and the joints): exact for the joints and
 to O(d³) for the free flyer if q̈ is held over d. It is for d up to one control period (the
 command acting over it is the last one sent); a longer delay holds the last q̈ over all of it.
-Measured with the bridge's `command_delay` (bench/bench_walk.py, scenario runs): blind_step's
+Measured in scenario runs with the bridge's `command_delay` 1 (`nodes.sim_bridge`): blind_step's
 worst CoP outside its sole 1.30 mm uncompensated at 1 tick, 1.03 mm compensated (0.80 without
 a delay); walk_push's 0.35 -> 0.28 mm, but its stance feet spin more (8.4 -> 12.9 mrad).
 """

@@ -207,8 +207,8 @@ class WbcConfig:
     # flags on schedule: control/reference_extrapolation.py), by at most this; 0: tracked as is
     reference_extrapolation: float = 0.01
     # [s] from the state's stamp to when its command acts (a robot's bus; in lockstep the bridge's
-    # `command_delay` ticks): the measured state and the reference are carried that far (the last
-    # QP's accelerations) before the QP (control/actuation_delay.py); 0: none
+    # `command_delay` ticks, set here by hand): the measured state and the reference are carried
+    # that far (the last QP's accelerations) before the QP (control/actuation_delay.py); 0: none
     actuation_delay: float = 0.0
     # the QP's model update, assembly and solve in the compiled kernel (control/native/; the same
     # problem and solution); the Python QP if False or if the kernel cannot be built
