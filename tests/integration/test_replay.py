@@ -21,13 +21,16 @@ import sys
 import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import TypeVar
+from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 import pytest
 
 from walkman_locomotion.orchestrator import mcap_io
 from walkman_locomotion.orchestrator.processes import NodeProcess, NodeSpec, ProcessGroup
+
+if TYPE_CHECKING:  # tests/cpu_window.py: on the path under pytest, not when run as a script
+    from cpu_window import CpuShare
 
 HERE = Path(__file__).resolve()
 PY = sys.executable
@@ -283,36 +286,44 @@ def timing_passes(errors: np.ndarray, tolerance: float = 5e-3) -> bool:
 
 
 def judged_after_one_stall(replay_once: Callable[[int], tuple[T, str]],
-                           on_pace: Callable[[T], bool]) -> T:
+                           on_pace: Callable[[T], bool]) -> tuple[T, CpuShare | None]:
     """`replay_once(attempt)` -> (result, its log tail); a second replay if the first is off pace.
 
     On this 2-core VM a replay now and then meets one middleware stall (a publish call blocked
     43 ms, once 333-334 ms, the replay's own log says): the timing is judged on a second replay
     then, which must pass. Two stalls in a row fail the test; every other check runs on both.
+    Returns the judged result and the machine's CPU time over its replay (for `check_timing`).
     """
+    from cpu_window import CpuWindow
+
     for attempt in (1, 2):
-        result, tail = replay_once(attempt)
+        with CpuWindow() as cpu:
+            result, tail = replay_once(attempt)
         if attempt == 2 or on_pace(result):
-            return result
-        print(f"replay {attempt} off pace, judged on a second one: {tail}")
+            return result, cpu.share
+        print(f"replay {attempt} off pace, judged on a second one ({cpu.share}): {tail}")
     raise AssertionError("unreachable")
 
 
-def check_timing(errors: np.ndarray, label: str, tolerance: float = 5e-3) -> None:
+def check_timing(errors: np.ndarray, label: str, tolerance: float = 5e-3,
+                 cpu: CpuShare | None = None) -> None:
     """95 % of the messages within `tolerance` of their due offset, the median within 1 ms.
 
     p95, not the max: a busy 2-core machine stalls a process now and then. When the check fails on
-    an overloaded machine (1-min load above 1.5 x cores, e.g. other test suites running), the timing
-    says nothing about the replay: the test is skipped with the figures instead of failed.
+    a starved machine, the timing says nothing about the replay: the test is skipped with the
+    figures instead of failed. Starved: the 1-min load above 1.5 x cores (e.g. other test suites
+    running), or, measured over the replay (`cpu`, tests/cpu_window.py), every core busy or a tenth
+    of the machine taken by the hypervisor.
     """
     summary = f"{label} offset error: {timing_summary(errors)}"
-    print(summary)
+    print(summary if cpu is None else f"{summary} ({cpu})")
     if timing_passes(errors, tolerance):
         return
     load, cores = os.getloadavg()[0], os.cpu_count() or 1
-    if load > 1.5 * cores:
-        pytest.skip(f"{summary}: not judged, machine overloaded (load {load:.1f} on {cores} cores)")
-    pytest.fail(f"{summary} (p95 must be < {tolerance * 1e3:g} ms, median < 1 ms)")
+    machine = f"load {load:.1f} on {cores} cores" + ("" if cpu is None else f", {cpu}")
+    if load > 1.5 * cores or (cpu is not None and cpu.starved):
+        pytest.skip(f"{summary}: not judged, machine overloaded ({machine})")
+    pytest.fail(f"{summary} (p95 must be < {tolerance * 1e3:g} ms, median < 1 ms; {machine})")
 
 
 def clock_value(raw: mcap_io.RawMessage) -> float:
@@ -369,10 +380,10 @@ def test_replay_republishes_bytes_counts_and_clock_timing(loopback_group: Proces
         lags = np.array([(js.log_time - c.log_time) * 1e-9 for js, c in pairs])
         return (np.abs(lags - np.median(lags)), timing_errors(expected, measured)), replay.tail(3)
 
-    after, errors = judged_after_one_stall(
+    (after, errors), cpu = judged_after_one_stall(
         replay_once, lambda timing: timing_passes(timing[0]) and timing_passes(timing[1]))
-    check_timing(after, "/joint_states after its /clock")
-    check_timing(errors, "clock-timeline")
+    check_timing(after, "/joint_states after its /clock", cpu=cpu)
+    check_timing(errors, "clock-timeline", cpu=cpu)
 
 
 @pytest.mark.integration
@@ -413,8 +424,8 @@ def test_replay_window_rate_and_topic_selection_on_log_timeline(loopback_group: 
         assert pace(expected, measured) == pytest.approx(1.0, abs=0.05)
         return errors, replay.tail(3)
 
-    errors = judged_after_one_stall(replay_once, timing_passes)
-    check_timing(errors, "log-timeline at rate 0.5")
+    errors, cpu = judged_after_one_stall(replay_once, timing_passes)
+    check_timing(errors, "log-timeline at rate 0.5", cpu=cpu)
 
 
 if __name__ == "__main__":

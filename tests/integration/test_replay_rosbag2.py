@@ -126,7 +126,7 @@ def test_replays_a_bag_written_by_rosbags(group, tmp_path: Path) -> None:
         on_pace = len(measured) == len(expected) and abs(pace(expected, measured) - 1.0) <= 0.05
         return (again, wall, on_pace), replay.tail(3)
 
-    again, wall, _ = judged_after_one_stall(replay_once, lambda result: result[2])
+    (again, wall, _), _ = judged_after_one_stall(replay_once, lambda result: result[2])
 
     original = by_topic(path)
     for name, recorded in (("project recorder", by_topic(again)), ("wall", by_topic(wall))):

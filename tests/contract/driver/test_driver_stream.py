@@ -14,7 +14,9 @@ import pytest
 from driver_harness import (
     CONTRACT_TOPICS,
     DriverOptions,
+    DriverProcess,
     HoldCommand,
+    Probe,
     damping_free,
     driver_pace,
     floats,
@@ -77,25 +79,37 @@ def test_every_tick_is_published_once(window: dict, driver_options: DriverOption
             )
 
 
-def test_realtime_rate(window: dict, driver_options: DriverOptions) -> None:
+def test_realtime_rate(
+    window: dict, driver: tuple[DriverProcess, Probe], driver_options: DriverOptions
+) -> None:
     """Ticks per wall second >= min-rate x nominal, stamps advancing with the wall clock.
 
     Measured on the driver's own stamps against the wall clock (`driver_pace`), not on how many
     messages this probe took in: a probe starved on a loaded machine does not make a driver slow.
+    A window below the rate is judged on a second one, with the machine's CPU time measured over it
+    (tests/cpu_window.py): not judged when every core was busy or the hypervisor took a tenth of it.
     """
+    from cpu_window import CpuWindow
+
     expected = driver_options.rate * driver_options.min_rate_fraction
-    sim, wall = driver_pace(window["/joint_states"])
-    rate = sim * driver_options.rate / wall  # ticks the driver made per wall second
-    rtf = sim / wall
+
+    def pace(msgs: dict) -> tuple[float, float]:
+        sim, wall = driver_pace(msgs["/joint_states"])
+        return sim * driver_options.rate / wall, sim / wall  # ticks per wall second, RTF
+
+    rate, rtf = pace(window)
+    first, share = "", None
+    if rate < expected:
+        first = f" (a first window: {rate:.0f})"
+        with CpuWindow() as cpu:
+            rate, rtf = pace(driver[1].record(2.0))
+        share = cpu.share
     load, cpus = os.getloadavg()[0], os.cpu_count() or 1
-    if rate < expected and load >= cpus:
-        pytest.skip(
-            f"machine overloaded (load {load:.1f} on {cpus} CPUs): the driver made {rate:.0f} "
-            f"ticks per wall second, real-time factor {rtf:.2f}; the rate is not judged"
-        )
-    assert rate >= expected, (
-        f"the driver made {rate:.0f} ticks per wall second, expected >= {expected:.0f}"
-    )
+    figures = (f"the driver made {rate:.0f} ticks per wall second{first}, real-time factor "
+               f"{rtf:.2f}; load {load:.1f} on {cpus} CPUs" + (f", {share}" if share else ""))
+    if rate < expected and (load >= cpus or (share is not None and share.starved)):
+        pytest.skip(f"machine overloaded: {figures}; the rate is not judged")
+    assert rate >= expected, f"{figures}, expected >= {expected:.0f}"
     assert 0.7 < rtf < 1.3, f"stamps advance {rtf:.2f}x the wall clock (realtime mode)"
 
 
