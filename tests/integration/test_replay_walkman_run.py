@@ -99,5 +99,5 @@ def test_a_walkman_run_replays_into_the_same_recording(
         errors = timing_errors((clock - clock[0]) * 1e-9, arrival - arrival[0])
         return errors, replay.tail(3)
 
-    errors, cpu = judged_after_one_stall(replay_once, timing_passes)
-    check_timing(errors, "/clock of a replayed walkman run", cpu=cpu)
+    errors, attempt = judged_after_one_stall(replay_once, timing_passes)
+    check_timing(errors, "/clock of a replayed walkman run", attempt=attempt)

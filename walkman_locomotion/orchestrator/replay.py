@@ -83,6 +83,10 @@ class ReplayOptions:
             raise ValueError(f"end ({self.end} s) must be after start ({self.start} s)")
 
 
+CPU_BOUND_SHARE = 0.8  # [-] of a core: a replay using this much could not go faster
+CPU_BOUND_LATENESS = 5e-3  # [s] behind schedule by more than this: worth saying why
+
+
 @dataclass
 class ReplayStats:
     """What a replay published.
@@ -94,6 +98,8 @@ class ReplayStats:
         late_at: (topic, due time from the start [s]) of that message.
         max_publish: the longest a single publish call took [s] (the middleware's share).
         skipped: topic -> reason, for recorded topics that could not be republished.
+        cpu: CPU time of the process over `duration` [s] (every thread: reading ahead,
+            publishing, the middleware's).
     """
 
     counts: dict[str, int] = field(default_factory=dict)
@@ -102,6 +108,15 @@ class ReplayStats:
     late_at: tuple[str, float] = ("", 0.0)
     max_publish: float = 0.0
     skipped: dict[str, str] = field(default_factory=dict)
+    cpu: float = 0.0
+
+    def cpu_bound(self, late: float = CPU_BOUND_LATENESS) -> bool:
+        """Behind schedule by more than `late` [s], using CPU_BOUND_SHARE of a core or more.
+
+        The machine could not publish that much that fast: a matter of rate or topics, not pacing.
+        """
+        busy = self.cpu >= CPU_BOUND_SHARE * self.duration > 0.0
+        return self.max_lateness > late and busy
 
 
 def clock_ns(data: bytes) -> int:
@@ -316,7 +331,7 @@ class Replayer:
         head = next(items, None)
         if head is None:
             return
-        t0 = time.monotonic()
+        t0, cpu0 = time.monotonic(), time.process_time()
         next_progress = t0 + 1.0
         for offset, raw in itertools.chain([head], items):
             due = t0 + offset / self.options.rate
@@ -339,6 +354,7 @@ class Replayer:
                 next_progress = now + 1.0
                 progress(offset, self.stats)
         self.stats.duration += time.monotonic() - t0
+        self.stats.cpu += time.process_time() - cpu0
 
     def run(self, progress: Callable[[float, ReplayStats], None] | None = None) -> ReplayStats:
         """Replay the file (again and again with `loop`, until KeyboardInterrupt).
@@ -452,7 +468,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         topic, at = stats.late_at
         print(f"done: {sum(stats.counts.values())} messages in {stats.duration:.2f} s "
               f"(latest {stats.max_lateness * 1e3:.1f} ms behind schedule, {topic} due at "
-              f"{at:.3f} s; longest publish {stats.max_publish * 1e3:.1f} ms)", flush=True)
+              f"{at:.3f} s; longest publish {stats.max_publish * 1e3:.1f} ms; CPU "
+              f"{stats.cpu:.2f} s)", flush=True)
+        if options.paced and stats.cpu_bound():
+            print(f"behind schedule, CPU-bound: {stats.cpu / stats.duration:.0%} of a core; this "
+                  f"machine cannot publish these topics at rate {options.rate:g} (try a lower "
+                  "--rate or fewer --topics)", flush=True)
     except ValueError as exc:
         print(f"walkman replay: error: {exc}", file=sys.stderr)
         return 2
