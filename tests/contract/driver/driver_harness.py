@@ -90,6 +90,21 @@ class DriverProcess:
         """True while the process runs."""
         return self.proc.poll() is None
 
+    def cpu_seconds(self) -> float | None:
+        """CPU time [s] so far of the processes of the driver's session (/proc), None without it.
+
+        The session is the one the driver was started in: a shell wrapper and its children too.
+        """
+        total, found = 0, False
+        for stat in Path("/proc").glob("[0-9]*/stat"):
+            try:
+                fields = stat.read_text().rsplit(")", 1)[1].split()  # after the command name
+            except (OSError, IndexError):
+                continue  # gone meanwhile
+            if int(fields[3]) == self.proc.pid:  # state ppid pgrp session ... utime(11) stime(12)
+                total, found = total + int(fields[11]) + int(fields[12]), True
+        return total / os.sysconf("SC_CLK_TCK") if found else None
+
     def output(self) -> str:
         """Everything it printed so far."""
         self._log.flush()
