@@ -31,6 +31,7 @@ import numpy as np
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+import machine  # noqa: E402
 from bench_stand import parse_logs  # noqa: E402
 
 from walkman_locomotion.control.wbc_config import WbcConfig  # noqa: E402
@@ -130,9 +131,12 @@ def main() -> int:
     parser.add_argument("--mpc-repeat", type=int, default=3, help="replays of each MPC walk")
     args = parser.parse_args()
     print(f"load average (1, 5, 15 min) {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    before = machine.speed()
     with tempfile.TemporaryDirectory(prefix="walkman-bench-walk-") as tmp:
         try:
             bench(args.scenario, (args.out or pathlib.Path(tmp)) / "walk", args.command_delay)
+            print(f"machine speed: a fixed workload took {before:.0f} us before the run, "
+                  f"{machine.speed():.0f} us after (bench/machine.py `speed`; lower is faster)")
             if not args.no_mpc:
                 import bench_mpc
 

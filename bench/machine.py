@@ -23,12 +23,8 @@ def machine(*packages: str) -> str:
             f"python {platform.python_version()}, {versions}")
 
 
-def timing_noise(n: int = 3000) -> str:
-    """Median / p99 of a fixed ~0.1 ms Python + numpy workload: the machine's own tail.
-
-    A p99 several times the median here is the machine (a VM's preemption, interrupts), not the
-    code under test: read the benchmarks' p99 against it.
-    """
+def _fixed_workload(n: int) -> list[float]:
+    """Wall times [us] of n runs of a fixed ~0.1 ms Python + numpy workload."""
     import time
 
     import numpy as np
@@ -40,10 +36,33 @@ def timing_noise(n: int = 3000) -> str:
         for _ in range(100):
             a.dot(b)
         samples.append(time.perf_counter() - t0)
-    us = np.asarray(samples) * 1e6
+    return [x * 1e6 for x in samples]
+
+
+def timing_noise(n: int = 3000) -> str:
+    """Median / p99 of a fixed ~0.1 ms Python + numpy workload: the machine's own tail.
+
+    A p99 several times the median here is the machine (a VM's preemption, interrupts), not the
+    code under test: read the benchmarks' p99 against it.
+    """
+    import numpy as np
+
+    us = np.asarray(_fixed_workload(n))
     median, p99 = float(np.median(us)), float(np.percentile(us, 99))
     return (f"timing noise: a fixed workload takes {median:.0f} / {p99:.0f} us median / p99 "
             f"(p99 = {p99 / median:.1f} x median)")
+
+
+def speed(n: int = 2000) -> float:
+    """The fixed workload's median [us]: how fast the machine runs this code now (lower: faster).
+
+    On a shared VM it moves with the host's other tenants, invisibly to the guest (no steal
+    time): 2x within minutes was seen here. Print it beside wall-clock figures (a real-time
+    factor) measured at different times.
+    """
+    import numpy as np
+
+    return float(np.median(_fixed_workload(n)))
 
 
 def stalls(seconds: float = 2.0, threshold: float = 50e-6) -> str:
