@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
 import cpu_window
@@ -45,5 +46,5 @@ def test_no_proc_stat_gives_no_share(tmp_path: Path, monkeypatch: pytest.MonkeyP
 
 def test_this_machine_has_a_share() -> None:
     with cpu_window.CpuWindow() as w:
-        sum(range(200_000))
+        time.sleep(0.1)  # /proc/stat counts in jiffies (10 ms): a window of several
     assert w.share is not None and 0.0 <= w.share.idle <= 1.0
