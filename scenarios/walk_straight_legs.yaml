@@ -17,7 +17,9 @@
 # with the CoM height weight 2.5x, the knee reached its stop and WALK-MAN fell at ~4.5 s; with
 # walk_forward's 0.8 s steps the knee stretched too fast after each touch-down and the feet slid
 # 2-3 cm. Also tried (2026-12-23), knee medians: planned at 0.97 m 0.33 rad; com_kd 20 0.23
-# (ZMP 1 um outside); 0.98 m with com_kp 80 0.19 (ZMP 0.5 mm outside). Not in the CI suite.
+# (ZMP 1 um outside); 0.98 m with com_kp 80 0.19 (ZMP 0.5 mm outside). A stronger leg posture
+# task (qp.w_posture 1e-2 or 3e-2, or 1e-2 with posture_kp 100, kd 20) fell at 3.8-4.1 s
+# (2026-12-23 evening). Not in the CI suite.
 name: walk_straight_legs
 description: lower body walks 2.25 m on stretched stance legs (LIPM planned above reach, 1.5 s steps); not passing yet (knee median)
 robot: {variant: lower_body}
