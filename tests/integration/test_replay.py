@@ -29,6 +29,7 @@ import pytest
 
 from walkman_locomotion.orchestrator import mcap_io
 from walkman_locomotion.orchestrator.processes import NodeProcess, NodeSpec, ProcessGroup
+from walkman_locomotion.orchestrator.replay import CPU_BOUND_NOTICE
 
 if TYPE_CHECKING:  # tests/cpu_window.py: on the path under pytest, not when run as a script
     from cpu_window import CpuShare
@@ -296,7 +297,7 @@ class Attempt:
     @property
     def starved(self) -> bool:
         """Every core busy or a tenth stolen, or the replay said it was CPU-bound (replay.py)."""
-        return (self.cpu is not None and self.cpu.starved) or "CPU-bound" in self.log
+        return (self.cpu is not None and self.cpu.starved) or CPU_BOUND_NOTICE in self.log
 
     def __str__(self) -> str:
         done = [line for line in self.log.splitlines() if line.startswith("done:")]

@@ -85,6 +85,7 @@ class ReplayOptions:
 
 CPU_BOUND_SHARE = 0.8  # [-] of a core: a replay using this much could not go faster
 CPU_BOUND_LATENESS = 5e-3  # [s] behind schedule by more than this: worth saying why
+CPU_BOUND_NOTICE = "behind schedule, CPU-bound"  # leads the line that says so (tests read it)
 
 
 @dataclass
@@ -110,13 +111,13 @@ class ReplayStats:
     skipped: dict[str, str] = field(default_factory=dict)
     cpu: float = 0.0
 
-    def cpu_bound(self, late: float = CPU_BOUND_LATENESS) -> bool:
-        """Behind schedule by more than `late` [s], using CPU_BOUND_SHARE of a core or more.
+    def cpu_bound(self) -> bool:
+        """Behind schedule by more than CPU_BOUND_LATENESS, using CPU_BOUND_SHARE of a core or more.
 
         The machine could not publish that much that fast: a matter of rate or topics, not pacing.
         """
         busy = self.cpu >= CPU_BOUND_SHARE * self.duration > 0.0
-        return self.max_lateness > late and busy
+        return self.max_lateness > CPU_BOUND_LATENESS and busy
 
 
 def clock_ns(data: bytes) -> int:
@@ -471,7 +472,7 @@ def main(argv: Sequence[str] | None = None) -> int:
               f"{at:.3f} s; longest publish {stats.max_publish * 1e3:.1f} ms; CPU "
               f"{stats.cpu:.2f} s)", flush=True)
         if options.paced and stats.cpu_bound():
-            print(f"behind schedule, CPU-bound: {stats.cpu / stats.duration:.0%} of a core; this "
+            print(f"{CPU_BOUND_NOTICE}: {stats.cpu / stats.duration:.0%} of a core; this "
                   f"machine cannot publish these topics at rate {options.rate:g} (try a lower "
                   "--rate or fewer --topics)", flush=True)
     except ValueError as exc:
