@@ -141,8 +141,9 @@ def hold(driver: tuple[DriverProcess, Probe], driver_options: DriverOptions) -> 
 
     When the driver damped at start-up (a starved machine delayed the first answers past its
     timeout: the robot sags, maybe falls), the driver is started again, up to START_TRIES times;
-    the last start is used if the robot stands, else skipped on a starved machine. Failed if the
-    robot does not stand without any damping.
+    the last start is used if the robot stands, else skipped on a starved machine (the probe's own
+    answers late, or load >= CPUs: `require_no_damping`). Failed if the robot does not stand
+    without any damping.
     """
     process, probe = driver
     weight = robot_weight(driver_options.variant)
@@ -165,7 +166,11 @@ def hold(driver: tuple[DriverProcess, Probe], driver_options: DriverOptions) -> 
             return probe.hold
         what = f"start-up (F_z {sum(fz):.0f} N for m g = {weight:.0f} N, start {start})"
         if start == START_TRIES or not damped:
-            require_no_damping(process, before, what)
+            # judged on the probe's own answers since its first of this start (require_no_damping
+            # looks from 0.5 s before `since`): late answers skip, answers on time fail
+            since = probe.sent[0] + 0.5 if probe.sent else None
+            require_no_damping(process, before, what, probe, since,
+                               driver_options.command_timeout)
             pytest.fail(
                 f"the robot does not stand under the hold command: F_z {fz} N, "
                 f"m g = {weight:.0f} N (start {start}, damped {damped}); driver output:\n"
