@@ -197,6 +197,7 @@ class Probe:
         self.responder: Responder | None = None
         self.hold: HoldCommand | None = None
         self.sent: list[float] = []  # wall (monotonic) time of each answer published [s]
+        self._last_arrival = 0.0  # wall (monotonic) time of the last message received [s]
         self._autohold = autohold
         self.context, self.node = context, node
         self._executor = EventsExecutor(context=context)  # less CPU per message than the default
@@ -215,7 +216,7 @@ class Probe:
                 raise
 
     def _record(self, name: str, data: bytes) -> None:
-        now = time.monotonic()
+        now = self._last_arrival = time.monotonic()
         with self._lock:
             self._buffers[name].append((now, data))
             self._first.setdefault(name, data)
@@ -245,8 +246,16 @@ class Probe:
 
         return deserialize_message(data, self._classes[name])
 
-    def forget(self) -> None:
-        """Forget the driver seen so far (before a restart): hold from the next first state."""
+    def forget(self, quiet: float = 0.2, longest: float = 3.0) -> None:
+        """Forget the driver seen so far (before a restart): hold from the next first state.
+
+        Called once the old driver is gone; waits first until no message arrived for `quiet` [s]
+        (at most `longest` [s]), so a backlog of its messages still being delivered (a starved
+        machine) cannot become the new driver's first state.
+        """
+        deadline = time.monotonic() + longest
+        while time.monotonic() - self._last_arrival < quiet and time.monotonic() < deadline:
+            time.sleep(0.02)
         self.responder = None
         with self._lock:
             self.hold = None
@@ -287,10 +296,17 @@ class Probe:
             return name in self._first
 
     def close(self) -> None:
-        """Stop spinning and shut the context down."""
+        """Stop spinning, shut the executor and the context down: the probe leaves the domain.
+
+        The executor's shutdown matters: without it the probe's DDS participant outlives `close`
+        while anything still refers to the executor (a reference cycle with the garbage collector
+        off), and a driver started next on the domain takes that ghost's subscription for its
+        controller (it starts ticking before the real one is matched, then damps).
+        """
         self._running = False
         self.responder = None
         self._thread.join(timeout=2.0)
+        self._executor.shutdown()
         self.node.destroy_node()
         self.context.try_shutdown()
 
