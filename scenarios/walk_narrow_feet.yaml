@@ -1,21 +1,29 @@
-# Walking on the thesis' narrow feet (§3.3.2): soles of 0.32 x 0.02 m, feet 2L = 0.35 m apart,
-# γ_y >> γ_x in the MPC (the lateral ZMP held on the sole's centre line), a high weight on zero
-# ankle-roll torque in the wbc (qp.torque_weight_joints; with the default weights WALK-MAN does
-# not even stand on these soles: tests/unit/test_wbc_narrow_feet.py). The thesis also plans a
-# lower CoM (~0.76 m) and a low lateral CoM weight; here the CoM is planned at the standing 0.92 m.
-# NOT PASSING YET: WALK-MAN falls. Measured on 2026-12-23 with this file: four steps, then a fall
-# forward at 5.3 s. A 2 cm sole gives the ankle roll almost no moment, so in single support the
-# lateral CoM can only move as the LIPM makes it over the sole's line. Two failures show in the
-# recording:
+# Walking on the thesis' narrow feet (§3.3.2): soles of 0.32 x 0.02 m, feet 2L = 0.35 m apart, a
+# high weight on zero ankle-roll torque (qp.torque_weight_joints; with the default weights WALK-MAN
+# does not even stand on these soles: tests/unit/test_wbc_narrow_feet.py) and a low lateral CoM
+# weight (qp.w_com_y) in the wbc. The thesis also plans a lower CoM (~0.76 m) and γ_y >> γ_x; here
+# the CoM is planned at the standing 0.92 m and γ_y = γ_x (see below).
+# NOT PASSING YET: WALK-MAN falls. Measured on 2026-12-23 with this file: it walks 0.72 m, then
+# falls at 5.7 s, or in some runs at 5.0 s (runs differ in the last bits from the MPC's first
+# solves, as tests/scenarios/test_walking_scenarios.py notes, and a fall amplifies that; the fall
+# times below are one run each). A 2 cm sole gives the ankle roll almost no moment: in single
+# support the lateral CoM can only move as the LIPM makes it over the sole's line, and in double
+# support the ZMP moves only by shifting f_z from one foot to the other. The recordings show:
+# - the force distribution task (5.18, qp.w_force) pulls each foot's f_z to its CoM-distance share,
+#   which holds the double-support ZMP under the CoM: with the default w_force 2 (and γ_y 100) the
+#   first weight shift lagged its plan (+0.03 m at lift-off for +0.08) and WALK-MAN fell at the
+#   first step (3.7 s); with w_force 0 the shift follows the plan;
+# - with the thesis' γ_y = 100 (mpc.zmp_weight_y) the double-support ZMP follows its reference and
+#   the lateral CoM has no feedback: the CoM reached the second stance foot too fast and passed it
+#   (4.5 s);
 # - in single support the QP's f_z swings 360-1010 N (m g = 840 N) and the CoM rises 2.5-3.5 cm
 #   above its reference (likely because the CoP bound |m_x| <= (w/2) f_z ties roll moment to f_z);
-# - the first weight shift from standing lags the plan (+0.03 m at lift-off where the plan had
-#   +0.08), so the CoM leaves the left sole towards the right foot too fast and passes it.
-# Tried (each falls, fall time in s): the thesis' low lateral CoM weight (qp.w_com_y 0.1: 3.7;
-# also only in single support, a patch not kept: 3.6; 0: 3.6), the footstep-optimizing MPC
-# (optimize_footsteps: 4.2, with w_com_y 0.1: 3.7), a stiffer CoM height (qp.w_com_z 10: 5.1;
-# with w_com_y 0.1: 3.7), w_angular_momentum 0.5 (3.7), 0.4 s transfers with a 0.8 s first one
-# at 0.15 m/s (4.7), the 5 cm re-planning deadband (3.7). Not in the CI suite.
+# - at the third step the left stance foot turns (foot_spin 0.38 rad) and its CoP leaves its line.
+# Also tried, from this file (fall at [s]): optimize_footsteps (5.3), w_force 0.3 (4.7), γ_y 10
+# (4.9); with w_force 2 and γ_y 100: the lateral CoM weight at w_com with 2 cm re-planning (5.3;
+# in single support only, a patch not kept: 3.6), with also qp.w_com_z 10 (5.1), optimize_footsteps
+# (4.2), w_angular_momentum 0.5 (3.7), 0.4 s transfers with a 0.8 s first one at 0.15 m/s (4.7).
+# Not in the CI suite.
 name: walk_narrow_feet
 description: lower body walks 1.6 m on the thesis' narrow feet (0.32 x 0.02 m soles); not passing yet (falls)
 robot: {variant: lower_body, foot_size: [0.32, 0.02]}   # [m] sole length, width
@@ -28,14 +36,14 @@ commands:
 nodes:
   sim_bridge: {}
   wbc:
-    qp: {friction: 0.9, cop_margin: 0.002, torque_weight_joints: [LAnkLat, RAnkLat], torque_weights: [1.0, 1.0]}   # [-], [m] the CoP bound: 16 of the 20 mm
+    qp: {friction: 0.9, cop_margin: 0.002, torque_weight_joints: [LAnkLat, RAnkLat], torque_weights: [1.0, 1.0], w_com_y: 0.1, w_force: 0.0}   # [-], [m] CoP bound: 16 of 20 mm
   footstep_planner:
     footsteps: &footsteps {half_foot_distance: 0.175, foot_rectangle: [-0.16, 0.16, 0.0, 0.02]}   # [m] L (§3.3.2); the narrow soles (origin on the inner edge)
   mpc_planner:
     walking:
       footsteps: *footsteps
-      mpc: {zmp_weight_y: 100.0, zmp_margin: 0.004}   # γ_y [1/m^2] >> γ_x = 1; [m] of the 2 cm
-      replanning: {strategy: event, threshold_x: 0.02, threshold_y: 0.02}   # [m]
+      mpc: {zmp_margin: 0.004}   # [m] of the 2 cm
+      replanning: {strategy: event, threshold_x: 0.05, threshold_y: 0.05}   # [m]
 fall: {rule: pelvis_height_below, threshold: 0.5}   # [m], ground truth
 criteria:
   - {metric: duration_reached}
