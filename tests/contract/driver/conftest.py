@@ -166,10 +166,10 @@ def hold(driver: tuple[DriverProcess, Probe], driver_options: DriverOptions) -> 
             return probe.hold
         what = f"start-up (F_z {sum(fz):.0f} N for m g = {weight:.0f} N, start {start})"
         if start == START_TRIES or not damped:
-            # judged on the probe's own answers since its first of this start (require_no_damping
-            # looks from 0.5 s before `since`): late answers skip, answers on time fail
-            since = probe.sent[0] + 0.5 if probe.sent else None
-            require_no_damping(process, before, what, probe, since,
+            # judged on the probe's own answers since its first of this start: late answers
+            # skip, answers on time fail
+            require_no_damping(process, before, what, probe,
+                               probe.sent[0] if probe.sent else None,
                                driver_options.command_timeout)
             pytest.fail(
                 f"the robot does not stand under the hold command: F_z {fz} N, "

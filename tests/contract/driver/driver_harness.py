@@ -412,21 +412,24 @@ def damping_lines(process: DriverProcess) -> int:
     return sum(1 for line in lines if "damping" in line and not ("leav" in line or "resum" in line))
 
 
+LOG_LAG = 0.5  # [s] a damping line can come from answers this long before a window's start
+
+
 def require_no_damping(
     process: DriverProcess,
     before: int,
     what: str,
     probe: Probe | None = None,
-    since: float | None = None,
+    answers_since: float | None = None,
     command_timeout: float = 0.1,
 ) -> None:
     """Judge a holding window: the driver must not have dropped into damping since `before`.
 
     A correct realtime driver damps when commands reach it later than its `command_timeout`.
-    Not judged (skipped) when the commands were late: measured, with the probe and the window's
-    start (`since`, monotonic [s]) given, as a gap of at least half the timeout in the probe's own
-    answers (from 0.5 s before the window: the log lags); or, answers on time but a starved
-    machine (load average >= CPUs) delaying their delivery. Failed otherwise.
+    Not judged (skipped) when the commands were late: measured, with the probe and `answers_since`
+    (monotonic [s]) given, as a gap of at least half the timeout in the probe's own answers since
+    then; or, answers on time but a starved machine (load average >= CPUs) delaying their
+    delivery. Failed otherwise.
     """
     import pytest
 
@@ -435,7 +438,7 @@ def require_no_damping(
         return
     load, cpus = os.getloadavg()[0], os.cpu_count() or 1
     where = f"load {load:.1f} on {cpus} CPUs"
-    gap = None if probe is None or since is None else probe.command_gap(since - 0.5)
+    gap = None if probe is None or answers_since is None else probe.command_gap(answers_since)
     if gap is not None and gap >= 0.5 * command_timeout:
         pytest.skip(
             f"{what}: the driver entered damping {episodes}x; the probe's own answers had a "
@@ -492,7 +495,7 @@ def damping_free(
         before, since = damping_lines(process), time.monotonic()
         result = attempt()
         try:
-            require_no_damping(process, before, what, probe, since, command_timeout)
+            require_no_damping(process, before, what, probe, since - LOG_LAG, command_timeout)
             return result
         except pytest.skip.Exception as exc:
             if k == tries - 1:
