@@ -28,6 +28,11 @@ class StateAssembler:
         self._max_pending = max_pending
         self._last_completed = -1
 
+    @property
+    def pending(self) -> bool:
+        """Whether a tick newer than the last completed one has some of its parts."""
+        return bool(self._pending)
+
     def _add(self, key: str, t: float, rec: object) -> SensorReadings | None:
         stamp = seconds_to_nanoseconds(t)
         if stamp < self._last_completed:  # a repeat of the last stamp is answered again: a driver

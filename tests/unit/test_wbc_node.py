@@ -86,13 +86,58 @@ def test_wbc_node_answers_every_state_with_its_stamp(context: rclpy.Context) -> 
     driver.destroy_node()
 
 
-def _publish(pubs: dict, readings) -> None:  # noqa: ANN001
+def test_wbc_node_answers_a_driver_that_publishes_the_joint_states_first(
+    context: rclpy.Context,
+) -> None:
+    """The node wakes for /joint_states only (nodes.common.subscribe_sensors); the IMU and F/T
+    a driver sends after it (here once the node had /joint_states) are taken by the retry
+    timer, and every state is answered."""
+    from rclpy.experimental import EventsExecutor
+
+    sim = MujocoSimulator(SimConfig(variant="lower_body"))
+    driver = Node("driver", context=context)
+    pubs = {
+        t.name: make_publisher(driver, t)
+        for t in (topics.JOINT_STATES, topics.IMU, topics.LEFT_FT, topics.RIGHT_FT)
+    }
+    answers: list = []
+    make_subscription(
+        driver, topics.JOINT_COMMAND, lambda m: answers.append(cv.joint_command_from_ros(m))
+    )
+    node = WbcNode(context=context)
+    executor = EventsExecutor(context=context)
+    executor.add_node(driver)
+    executor.add_node(node)
+    deadline = time.monotonic() + 30
+    readings = sim.reset()
+    while not answers:
+        assert time.monotonic() < deadline, "wbc did not start answering"
+        _publish(pubs, readings)
+        executor.spin_once(timeout_sec=0.05)
+    for _ in range(100):
+        readings = sim.step(answers[-1])
+        pubs[topics.JOINT_STATES.name].publish(cv.joint_state_to_ros(readings.joints))
+        later = time.monotonic() + 0.003
+        while time.monotonic() < later:  # the node takes /joint_states alone
+            executor.spin_once(timeout_sec=0.001)
+        _publish(pubs, readings, joints=False)
+        sent = time.monotonic()
+        while abs(answers[-1].t - readings.t) > 1e-9:
+            assert time.monotonic() < sent + 10, f"no answer to the state of t={readings.t}"
+            executor.spin_once(timeout_sec=0.01)
+    assert len({round(a.t, 9) for a in answers}) == 101  # each state once
+    executor.shutdown()
+    node.destroy_node()
+    driver.destroy_node()
+
+
+def _publish(pubs: dict, readings, joints: bool = True) -> None:  # noqa: ANN001
+    """The sensors of one tick, /joint_states last as the bridge (without it: `joints` False)."""
     pubs[topics.IMU.name].publish(cv.imu_to_ros(readings.imu))
     pubs[topics.LEFT_FT.name].publish(cv.wrench_to_ros(readings.ft_left))
     pubs[topics.RIGHT_FT.name].publish(cv.wrench_to_ros(readings.ft_right))
-    pubs[topics.JOINT_STATES.name].publish(
-        cv.joint_state_to_ros(readings.joints)
-    )  # last, as the bridge
+    if joints:
+        pubs[topics.JOINT_STATES.name].publish(cv.joint_state_to_ros(readings.joints))
 
 
 def test_wbc_node_in_reference_lockstep_waits_for_the_reference_of_its_last_estimate(

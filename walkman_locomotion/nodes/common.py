@@ -15,10 +15,11 @@ from walkman_locomotion.orchestrator.journal import JournalWriter
 from walkman_msgs_py import cdr, topics
 from walkman_msgs_py import conversions as cv
 from walkman_msgs_py.errors import ContractError
-from walkman_msgs_py.qos import make_subscription
+from walkman_msgs_py.qos import make_subscription, reader_qos_for
 from walkman_msgs_py.records import LEFT, RIGHT, JointCommandRecord, SensorReadings
 from walkman_msgs_py.sync import StateAssembler
 from walkman_msgs_py.time import seconds_to_nanoseconds
+from walkman_msgs_py.topics import message_class
 
 READY = "WALKMAN NODE READY"
 """Printed by `run_node` once the node's publishers have their readers (the orchestrator waits)."""
@@ -68,21 +69,66 @@ def subscribe_sensors(node: Any, on_readings: Callable[[SensorReadings], None],
 
     # Raw subscriptions read by walkman_msgs_py.cdr: ~5-10 us a message instead of ~35-50 us to
     # build rclpy's Python message and convert it (the records are the same, tests/contract).
+    # One wake-up a tick: the executor wakes for /joint_states only, which a driver publishes
+    # after /imu and both F/T of its tick (docs/driver.md); those three are on a helper node no
+    # executor spins and are taken when it comes (~90 us of the wbc's CPU a tick less than a
+    # wake-up each, bench_walk). Of a driver that sends them later, a 1 ms steady timer, armed
+    # while a tick is incomplete, takes them.
+    import rclpy
+
+    helper = rclpy.create_node(  # not the process's remaps (`__node`): the node's names instead
+        f"{node.get_name()}_sensors", namespace=node.get_namespace(), context=node.context,
+        use_global_arguments=False, start_parameter_services=False)
+
+    def polled_subscription(topic: topics.Topic) -> Any:
+        return helper.create_subscription(message_class(topic.type),
+                                          node.resolve_topic_name(topic.name), _untaken,
+                                          reader_qos_for(topic), raw=True)
+
     read_joint_state = cdr.JointStateReader()
     add_wrench = assembler.add_wrench
-    make_subscription(node, topics.JOINT_STATES,
-                      lambda b: feed(assembler.add_joint_state(read_joint_state(b))), raw=True)
-    make_subscription(node, topics.IMU, lambda b: feed(assembler.add_imu(cdr.imu_from_cdr(b))),
-                      raw=True)
-    make_subscription(node, topics.LEFT_FT,
-                      lambda b: feed(add_wrench(LEFT, cdr.wrench_from_cdr(b))), raw=True)
-    make_subscription(node, topics.RIGHT_FT,
-                      lambda b: feed(add_wrench(RIGHT, cdr.wrench_from_cdr(b))), raw=True)
+    polled = [
+        (polled_subscription(topics.IMU), lambda b: assembler.add_imu(cdr.imu_from_cdr(b))),
+        (polled_subscription(topics.LEFT_FT), lambda b: add_wrench(LEFT, cdr.wrench_from_cdr(b))),
+        (polled_subscription(topics.RIGHT_FT), lambda b: add_wrench(RIGHT, cdr.wrench_from_cdr(b))),
+    ]
+
+    def take_polled() -> None:
+        for sub, add in polled:
+            with sub.handle:
+                while (msg_info := sub.handle.take_message(sub.msg_type, True)) is not None:
+                    feed(add(msg_info[0]))
+
+    def on_joint_state(data: bytes) -> None:
+        take_polled()
+        feed(assembler.add_joint_state(read_joint_state(data)))
+        if assembler.pending:
+            retry.reset()
+
+    def on_retry() -> None:
+        take_polled()
+        if not assembler.pending:
+            retry.cancel()
+
+    retry = node.create_timer(0.001, on_retry, clock=Clock(clock_type=ClockType.STEADY_TIME))
+    retry.cancel()
+    make_subscription(node, topics.JOINT_STATES, on_joint_state, raw=True)
     if ground_truth:
         make_subscription(node, topics.GROUND_TRUTH,
                           lambda m: feed(assembler.add_ground_truth(cv.ground_truth_from_ros(m))))
     node._walkman_sensor_assembler = assembler  # keep alive with the node
+    destroy = node.destroy_node
+
+    def destroy_both() -> None:
+        helper.destroy_node()
+        destroy()
+
+    node.destroy_node = destroy_both
     return assembler
+
+
+def _untaken(data: bytes) -> None:
+    """The callback of a subscription no executor spins (its messages are taken)."""
 
 
 class CommandWriter:
