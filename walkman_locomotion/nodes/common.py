@@ -74,30 +74,20 @@ def subscribe_sensors(node: Any, on_readings: Callable[[SensorReadings], None],
     # executor spins and are taken when it comes (~90 us of the wbc's CPU a tick less than a
     # wake-up each, bench_walk). Of a driver that sends them later, a 1 ms steady timer, armed
     # while a tick is incomplete, takes them.
-    import rclpy
-
-    helper = rclpy.create_node(  # not the process's remaps (`__node`): the node's names instead
-        f"{node.get_name()}_sensors", namespace=node.get_namespace(), context=node.context,
-        use_global_arguments=False, start_parameter_services=False)
-
-    def polled_subscription(topic: topics.Topic) -> Any:
-        return helper.create_subscription(message_class(topic.type),
-                                          node.resolve_topic_name(topic.name), _untaken,
-                                          reader_qos_for(topic), raw=True)
-
     read_joint_state = cdr.JointStateReader()
     add_wrench = assembler.add_wrench
     polled = [
-        (polled_subscription(topics.IMU), lambda b: assembler.add_imu(cdr.imu_from_cdr(b))),
-        (polled_subscription(topics.LEFT_FT), lambda b: add_wrench(LEFT, cdr.wrench_from_cdr(b))),
-        (polled_subscription(topics.RIGHT_FT), lambda b: add_wrench(RIGHT, cdr.wrench_from_cdr(b))),
+        (polled_subscription(node, topics.IMU), lambda b: assembler.add_imu(cdr.imu_from_cdr(b))),
+        (polled_subscription(node, topics.LEFT_FT),
+         lambda b: add_wrench(LEFT, cdr.wrench_from_cdr(b))),
+        (polled_subscription(node, topics.RIGHT_FT),
+         lambda b: add_wrench(RIGHT, cdr.wrench_from_cdr(b))),
     ]
 
     def take_polled() -> None:
         for sub, add in polled:
-            with sub.handle:
-                while (msg_info := sub.handle.take_message(sub.msg_type, True)) is not None:
-                    feed(add(msg_info[0]))
+            for data in take_raw(sub):
+                feed(add(data))
 
     def on_joint_state(data: bytes) -> None:
         take_polled()
@@ -117,18 +107,47 @@ def subscribe_sensors(node: Any, on_readings: Callable[[SensorReadings], None],
         make_subscription(node, topics.GROUND_TRUTH,
                           lambda m: feed(assembler.add_ground_truth(cv.ground_truth_from_ros(m))))
     node._walkman_sensor_assembler = assembler  # keep alive with the node
-    destroy = node.destroy_node
-
-    def destroy_both() -> None:
-        helper.destroy_node()
-        destroy()
-
-    node.destroy_node = destroy_both
     return assembler
 
 
+def polled_subscription(node: Any, topic: topics.Topic) -> Any:
+    """A raw subscription to `topic` (reader QoS) that no executor wakes for: `take_raw` takes
+    its messages (a wake-up per message costs a process ~35 us of CPU).
+
+    It belongs to a helper node `<name>_polled` with the node's namespace and topic remaps
+    (not the process's `__node` remap), made once and destroyed with the node.
+    """
+    helper = getattr(node, "_walkman_polled_node", None)
+    if helper is None:
+        import rclpy
+
+        helper = rclpy.create_node(f"{node.get_name()}_polled", namespace=node.get_namespace(),
+                                   context=node.context, use_global_arguments=False,
+                                   start_parameter_services=False)
+        node._walkman_polled_node, destroy = helper, node.destroy_node
+
+        def destroy_both() -> None:
+            helper.destroy_node()
+            destroy()
+
+        node.destroy_node = destroy_both
+    name = node.resolve_topic_name(topic.name)
+    return helper.create_subscription(message_class(topic.type), name, _untaken,
+                                      reader_qos_for(topic), raw=True)
+
+
+def take_raw(subscription: Any) -> list[bytes]:
+    """Every message waiting in a raw `subscription` (oldest first)."""
+    taken = []
+    with subscription.handle:
+        handle, msg_type = subscription.handle, subscription.msg_type
+        while (msg_info := handle.take_message(msg_type, True)) is not None:
+            taken.append(msg_info[0])
+    return taken
+
+
 def _untaken(data: bytes) -> None:
-    """The callback of a subscription no executor spins (its messages are taken)."""
+    """The callback of a `polled_subscription` (never called: its messages are taken)."""
 
 
 class CommandWriter:

@@ -2,7 +2,8 @@
 
 Velocity commands go to /cmd_vel from their sim time on (re-sent every `cmd_vel_period` s of sim
 time so a late-joining planner gets the current one); footstep plans go to /footsteps once, at
-their sim time, as soon as a subscriber is matched. Sim time comes from /clock.
+their sim time, as soon as a subscriber is matched. Sim time comes from /clock, taken every
+`clock_poll_period` s of wall time (a wake-up per 1 kHz /clock cost this process ~7 % of a core).
 """
 
 from __future__ import annotations
@@ -10,11 +11,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from std_msgs.msg import String
 
 from walkman_description.params import DEFAULT_FOOT_SIZE
-from walkman_locomotion.nodes.common import run_node
+from walkman_locomotion.exceptions import ConfigError
+from walkman_locomotion.nodes.common import polled_subscription, run_node, take_raw
 from walkman_locomotion.scenario.schedule import (
     CommandSchedule,
     commands_from_json,
@@ -25,7 +28,7 @@ from walkman_locomotion.scenario.schema import FootstepCommand, VelocityCommand
 from walkman_msgs_py import cdr, topics
 from walkman_msgs_py import conversions as cv
 from walkman_msgs_py.params import declare_config
-from walkman_msgs_py.qos import make_publisher, make_subscription
+from walkman_msgs_py.qos import make_publisher
 
 
 @dataclass(frozen=True)
@@ -37,6 +40,7 @@ class ScenarioNodeConfig:
         urdf_file: publish this file instead of generating the URDF ('' = generate).
         commands: the schedule, JSON (written by the orchestrator).
         cmd_vel_period: [s] sim-time period of /cmd_vel re-sends (0 = send once).
+        clock_poll_period: [s] wall time between takes of the latest /clock.
     """
 
     variant: str = "lower_body"
@@ -44,6 +48,12 @@ class ScenarioNodeConfig:
     urdf_file: str = ""
     commands: str = "[]"
     cmd_vel_period: float = 0.1  # [s]
+    clock_poll_period: float = 0.002  # [s] wall
+
+    def __post_init__(self) -> None:
+        """Reject a non-positive clock poll period."""
+        if not self.clock_poll_period > 0.0:
+            raise ConfigError(f"clock_poll_period > 0 s expected: {self.clock_poll_period}")
 
 
 def robot_description(config: ScenarioNodeConfig) -> str:
@@ -75,9 +85,16 @@ class ScenarioNode(Node):
         self._waiting: list[FootstepCommand] = []
         self._velocity: VelocityCommand | None = None
         self._next_velocity_send = float("inf")
-        if commands:  # /clock at 1 kHz costs CPU: only when there is a schedule to keep (raw:
-            make_subscription(self, topics.CLOCK, self._on_clock, raw=True)  # ~40 us less each)
+        if commands:  # only when there is a schedule to keep
+            clock = polled_subscription(self, topics.CLOCK)
+            steady = Clock(clock_type=ClockType.STEADY_TIME)
+            self.create_timer(config.clock_poll_period, lambda: self._take_clock(clock),
+                              clock=steady)
         self.get_logger().info(f"{len(commands)} commands scheduled; robot_description published")
+
+    def _take_clock(self, subscription: Any) -> None:
+        if taken := take_raw(subscription):
+            self._on_clock(taken[-1])
 
     def _on_clock(self, data: bytes) -> None:  # raw rosgraph_msgs/Clock
         t = cdr.stamp_ns(data) * 1e-9
