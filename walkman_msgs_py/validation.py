@@ -82,26 +82,27 @@ class JointCommandValidator:
         self.names = tuple(names)
         self.effort_limit = None if effort_limit is None else np.asarray(effort_limit, dtype=float)
         self.max_gain = max_gain
+        self._tau_bound = None if effort_limit is None else 10.0 * self.effort_limit
         self._received: tuple[str, ...] | None = None
-        self._index = np.zeros(0, dtype=int)
+        self._index: np.ndarray | None = None  # None: received in `names`' order
 
     def __call__(self, rec: JointCommandRecord) -> JointCommandRecord:
         """The command reordered to `names`; ContractError as `validate_joint_command`."""
-        if rec.names != self._received:
-            self._index = reorder(rec.names, self.names)
-            self._received = rec.names
+        if rec.names is not self._received and rec.names != self._received:
+            index = reorder(rec.names, self.names)
+            same = len(rec.names) == len(index) and bool((index == np.arange(len(index))).all())
+            self._index, self._received = (None if same else index), rec.names
         try:
             stacked = np.stack([rec.q_ref, rec.v_ref, rec.tau_ref, rec.kp, rec.kd])
         except ValueError:
             stacked = None
-        ok = (stacked is not None and stacked.shape == (5, len(rec.names)) and bool(np.isfinite(stacked).all()))
-        if ok:
-            out = stacked[:, self._index]
+        # a sum of finite numbers is finite unless it overflows, which the slow path judges
+        if (stacked is not None and stacked.shape == (5, len(rec.names)) and stacked.size
+                and math.isfinite(stacked.sum())):
+            out = stacked if self._index is None else stacked[:, self._index]
             gains = out[3:]
-            ok = bool((gains >= 0).all() and (gains <= self.max_gain).all())
-            if ok and self.effort_limit is not None:
-                ok = bool((np.abs(out[2]) <= 10 * self.effort_limit).all())
-            if ok:
+            if (gains.min() >= 0.0 and gains.max() <= self.max_gain
+                    and (self._tau_bound is None or (np.abs(out[2]) <= self._tau_bound).all())):
                 return JointCommandRecord(rec.t, self.names, out[0], out[1], out[2], out[3], out[4])
         return validate_joint_command(rec, self.names, self.effort_limit, self.max_gain)
 

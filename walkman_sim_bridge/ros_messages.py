@@ -93,6 +93,7 @@ class SensorMessages:
 
 # One validator per (joint order, limits): it caches the reorder index of the sender's order.
 _VALIDATORS: dict[tuple, JointCommandValidator] = {}
+_LAST_VALIDATOR: list[Any] = []  # [names, effort_limit, validator] of the last call
 
 
 _READ_COMMAND = cdr.JointCommandReader()
@@ -112,10 +113,15 @@ def newest_valid_command(msgs: list[Any], names: tuple[str, ...], effort_limit: 
         (the record or None, the rejection messages).
     """
     good, errors = None, []
-    key = (names, tuple(np.asarray(effort_limit, dtype=float).tolist()))
-    validate = _VALIDATORS.get(key)
-    if validate is None:
-        validate = _VALIDATORS[key] = JointCommandValidator(names, effort_limit)
+    last = _LAST_VALIDATOR
+    if last and last[0] is names and last[1] is effort_limit:  # the bridge's, every tick
+        validate = last[2]
+    else:
+        key = (names, tuple(np.asarray(effort_limit, dtype=float).tolist()))
+        validate = _VALIDATORS.get(key)
+        if validate is None:
+            validate = _VALIDATORS[key] = JointCommandValidator(names, effort_limit)
+        _LAST_VALIDATOR[:] = [names, effort_limit, validate]  # held: the identities stay valid
     for msg in msgs:
         try:
             rec = _READ_COMMAND(msg) if isinstance(msg, bytes) else cv.joint_command_from_ros(msg)

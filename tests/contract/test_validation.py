@@ -60,3 +60,18 @@ def test_fast_validator_agrees_with_the_function() -> None:
                  {"q_ref": np.zeros(2)}, {"tau_ref": np.array([1e6, 0, 0])}):
         with pytest.raises(ContractError):
             check(_cmd(**over))
+
+
+def test_fast_validator_in_the_model_order_and_at_overflow_agrees_with_the_function() -> None:
+    """Received in the model's order (no reindexing), and finite values whose sum overflows
+    (the fast path's finiteness test is a sum): both as `validate_joint_command`."""
+    from walkman_msgs_py.validation import JointCommandValidator
+
+    limit = np.full(3, 100.0)
+    check = JointCommandValidator(("c", "a", "b"), effort_limit=limit)
+    for cmd in (_cmd(tau_ref=np.array([3.0, 1.0, 2.0])), _cmd(q_ref=np.array([1e308, 1e308, 0.0]))):
+        fast, slow = check(cmd), validate_joint_command(cmd, ("c", "a", "b"), effort_limit=limit)
+        for field in ("q_ref", "v_ref", "tau_ref", "kp", "kd"):
+            assert np.array_equal(getattr(fast, field), getattr(slow, field))
+    with pytest.raises(ContractError):
+        check(_cmd(kp=np.array([1.0, 2e5, 0.0])))
