@@ -96,9 +96,8 @@ class JointCommandValidator:
             stacked = np.stack([rec.q_ref, rec.v_ref, rec.tau_ref, rec.kp, rec.kd])
         except ValueError:
             stacked = None
-        # a sum of finite numbers is finite unless it overflows, which the slow path judges
         if (stacked is not None and stacked.shape == (5, len(rec.names)) and stacked.size
-                and math.isfinite(stacked.sum())):
+                and np.isfinite(stacked).all()):
             out = stacked if self._index is None else stacked[:, self._index]
             gains = out[3:]
             if (gains.min() >= 0.0 and gains.max() <= self.max_gain

@@ -63,8 +63,8 @@ def test_fast_validator_agrees_with_the_function() -> None:
 
 
 def test_fast_validator_in_the_model_order_and_at_overflow_agrees_with_the_function() -> None:
-    """Received in the model's order (no reindexing), and finite values whose sum overflows
-    (the fast path's finiteness test is a sum): both as `validate_joint_command`."""
+    """Received in the model's order (no reindexing), also with huge finite values: as
+    `validate_joint_command`."""
     from walkman_msgs_py.validation import JointCommandValidator
 
     limit = np.full(3, 100.0)
