@@ -39,10 +39,12 @@ def run_variant(
 ) -> list[dict[str, np.ndarray]]:
     """Closed-loop sway; prints the tick timings and returns the QPs of the timed ticks.
 
-    The dynamics part is the estimator, the targets and Pinocchio's `computeAllTerms`; assembly
-    fills the QP's matrices (tasks, dynamics and contact rows); solve is proxsuite's update +
-    warm-started solve; the rest is the App. A command. The diagnostics and the estimate
-    (`report`, made after the command is out) are timed apart.
+    The dynamics part is the estimator, the targets and Pinocchio's `computeAllTerms` (the
+    kernel times its Pinocchio call apart); assembly fills the QP's matrices (tasks, dynamics and
+    contact rows); solve is proxsuite's update + warm-started solve; the rest is the App. A
+    command. Pinocchio + assembly + solve is what TSID's `computeProblemData` + `solve` do
+    (TSID 1.10: 60 us median on this machine). The diagnostics and the estimate (`report`,
+    made after the command is out) are timed apart.
     """
     from walkman_locomotion.control.wbc_config import WbcConfig
     from walkman_locomotion.control.whole_body_controller import WholeBodyController
@@ -67,7 +69,8 @@ def run_variant(
     wall: list[float] = []
     cpu: list[float] = []
     report: list[float] = []  # diagnostics + estimate, after the command (off its critical path)
-    parts: dict[str, list[float]] = {"dynamics": [], "assembly": [], "solve": []}
+    parts: dict[str, list[float]] = {
+        "estimator + targets": [], "Pinocchio": [], "assembly": [], "solve": []}
     problems: list[dict[str, np.ndarray]] = []
     failures = 0
     n_ticks = int(round((warmup + duration) * 1000))
@@ -96,7 +99,9 @@ def run_variant(
             wall.append(w1 - w0)
             cpu.append(c1 - c0)
             report.append(w2 - w1)
-            parts["dynamics"].append(diagnostics.dynamics_time)
+            pinocchio = wbc.last_solution.dynamics_time  # the kernel's; 0: in the Python part
+            parts["estimator + targets"].append(diagnostics.dynamics_time - pinocchio)
+            parts["Pinocchio"].append(pinocchio)
             parts["assembly"].append(diagnostics.assembly_time)
             parts["solve"].append(diagnostics.solve_time)
             problems.append({key: value.copy() for key, value in wbc.qp.problem.items()})
@@ -111,8 +116,15 @@ def run_variant(
     print(f"  tick, state in -> command out (wall)  median / p99 [us]: {stats(wall)}")
     print(f"  tick (thread CPU time)                median / p99 [us]: {stats(cpu)}")
     for name, samples in parts.items():
+        if name == "Pinocchio" and not any(samples):
+            print(f"    {name:<35} (in the line above: the Python QP updates its model there)")
+            continue
         print(f"    {name:<35} median / p99 [us]: {stats(samples)}")
     print(f"    {'App. A command':<35} median / p99 [us]: {stats(list(rest))}")
+    if any(parts["Pinocchio"]):  # the compiled part, what TSID's computeProblemData + solve does
+        kernel = sum(np.asarray(parts[k]) for k in ("Pinocchio", "assembly", "solve"))
+        print(f"  Pinocchio + assembly + solve (TSID's 60 us)  median / p99 [us]: "
+              f"{stats(list(kernel))}")
     print(f"  then diagnostics + estimate (report)  median / p99 [us]: {stats(report)}")
     # the same ticks again, back to back (no simulator in between: warm caches), `repeat` times:
     # the other processes of a loaded machine inflate some runs, the best one is the code's figure
