@@ -135,13 +135,16 @@ class SimBridgeNode(Node):
         self._progress.restart(time.monotonic(), self.sim.time)
         period, deadline = 1.0 / self.sim.config.control_rate, time.monotonic()
         bridge = self.bridge
-        while rclpy.ok():
+        while self.sim.tick % 100 or rclpy.ok():  # (~3 us a call: not every tick)
             if not self._realtime:
                 since = time.monotonic()
-                while not (msgs := self._answered()) and rclpy.ok():
+                while not (msgs := self._answered()):
                     executor.spin_once(timeout_sec=0.1)
-                    if not self._answered():  # an answer no event announced
-                        common.take_leftovers(self)
+                    if msgs := self._answered():
+                        break
+                    if not rclpy.ok():
+                        return
+                    common.take_leftovers(self)  # an answer no event announced
                     if not self._answered() and time.monotonic() - since > bridge.startup_republish:
                         self.get_logger().warning(
                             f"t={self.sim.time:.3f}: no answer for {bridge.startup_republish} s "

@@ -403,9 +403,11 @@ def run_nodes(make_nodes: Callable[[], list[Any]], args: list[str] | None = None
         cpu0 = time.process_time()
         with profiled(nodes[0].get_name()):
             sweep = time.monotonic() + 0.1
-            while rclpy.ok() and not stop:  # not spin(): EventsExecutor.spin() dispatches nothing
+            while not stop:  # not spin(): EventsExecutor.spin() dispatches nothing
                 spinner.spin_once(timeout_sec=0.1)
                 if time.monotonic() >= sweep:  # a message no event announced: take it now
+                    if not rclpy.ok():  # here, not every event (~3 us a call)
+                        break
                     for node in nodes:
                         take_leftovers(node)
                     sweep = time.monotonic() + 0.1
