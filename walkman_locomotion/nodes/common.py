@@ -111,10 +111,9 @@ def subscribe_sensors(node: Any, on_readings: Callable[[SensorReadings], None],
 
 
 def polled_subscription(node: Any, topic: topics.Topic) -> Any:
-    """A raw subscription to `topic` (reader QoS) that no executor wakes for: `take_raw` takes
-    its messages (a wake-up per message costs a process ~35 us of CPU).
+    """A raw subscription to `topic` (reader QoS) that no executor wakes for (`take_raw`).
 
-    It belongs to a helper node `<name>_polled` with the node's namespace and topic remaps
+    A wake-up per message costs a process ~35 us of CPU. It belongs to a helper node `<name>_polled` with the node's namespace and topic remaps
     (not the process's `__node` remap), made once and destroyed with the node.
     """
     helper = getattr(node, "_walkman_polled_node", None)
