@@ -7,12 +7,13 @@ nodes' `TICKSTATS node=.. median_us=.. p99_us=.. n=..` lines from DIR/logs/<node
 the reference the wbc used was: the planners are in the lockstep (the wbc's `reference_lockstep`,
 `reference_lag` 2, `reference_period` 4 ms), so it is 2 to 5 ticks (the reference of the last
 estimate the planner answered, one per 4 ms, by the estimate before the last), carried by the wbc
-to the tick's time. `--command-delay 1` sets the bridge's `command_delay` (the step applies the
-answer to the state before the last: one control period of actuation delay, the bridge steps while
-the wbc computes). Then, unless `--no-mpc`, the MPC solve times against the same LIPM problem in
-qpmpc (bench_mpc.py: a nominal walk and one with lateral pushes, `--mpc-repeat` replays). The
-machine's load average is printed first. Figures are printed, not asserted: they move a lot with
-machine load.
+to the tick's time. The bridge's `command_delay` is the walking graph's 1 (the step applies the
+answer to the state before the last: one control period of actuation delay, as over a robot's
+bus; the bridge steps while the wbc computes, and the wbc carries its state over the delay);
+`--command-delay 0` applies each answer to the state it answers. Then, unless `--no-mpc`, the
+MPC solve times against the same LIPM problem in qpmpc (bench_mpc.py: a nominal walk and one
+with lateral pushes, `--mpc-repeat` replays). The machine's load average is printed first.
+Figures are printed, not asserted: they move a lot with machine load.
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ import sys
 import tempfile
 
 import numpy as np
+import yaml
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -41,12 +43,13 @@ from walkman_locomotion.scenario import load_scenario  # noqa: E402
 from walkman_locomotion.scenario.recording import RunRecording  # noqa: E402
 
 
-def reference_lag(path: pathlib.Path) -> tuple[float, float, float, float]:
+def reference_lag(path: pathlib.Path, delay: float = 0.0) -> tuple[float, float, float, float]:
     """How old the reference the wbc used was: (median, p99, max [ms], references per estimate).
 
-    The wbc carries the reference's CoM to the tick's time (`reference_extrapolation`: c + ċ dt
-    + c̈ dt²/2) into /wbc/diagnostics `com_desired`; the reference of the last 20 ms that gives
-    that CoM is the one it used, so tick stamp - reference stamp is its age.
+    The wbc carries the reference's CoM to when the tick's command acts (the tick's time + its
+    `actuation_delay` `delay` [s]; `reference_extrapolation`: c + ċ dt + c̈ dt²/2) into
+    /wbc/diagnostics `com_desired`; the reference of the last 20 ms that gives that CoM is the one
+    it used, so tick stamp - reference stamp is its age.
     """
     horizon = WbcConfig().reference_extrapolation
     run = RunRecording(path)
@@ -59,7 +62,7 @@ def reference_lag(path: pathlib.Path) -> tuple[float, float, float, float]:
     ages = []
     for t, m in run.messages("/wbc/diagnostics"):
         near = np.flatnonzero((stamps <= t + 1e-9) & (stamps >= t - 0.02))
-        dt = np.minimum(t - stamps[near], horizon)[:, None]
+        dt = np.minimum(t + delay - stamps[near], horizon)[:, None]
         com = p[near] + v[near] * dt + a[near] * (0.5 * dt * dt)
         desired = np.array([m.com_desired.x, m.com_desired.y, m.com_desired.z])
         match = near[np.abs(com - desired).max(axis=1) < 1e-9]
@@ -84,11 +87,16 @@ def bench(
         scenario, out, mode="lockstep", timeout=3000.0, console=Console(stream=io.StringIO())
     )
     info = json.loads((out / "run_info.json").read_text())
+    def parameters(node: str) -> dict:
+        return next(iter(yaml.safe_load((out / "params" / f"{node}.yaml").read_text()).values()))[
+            "ros__parameters"]
+
+    delay = parameters("sim_bridge").get("command_delay", 0)
     wall = info.get("sim_wall_duration") or float("nan")
     sim = summary.get("sim_duration", 0.0)
     loop_sim, loop_wall = info.get("loop_sim_duration", 0.0), info.get("loop_wall_duration", 0.0)
     print(
-        f"== {scenario.name}, lockstep (command_delay {command_delay or 0}): status "
+        f"== {scenario.name}, lockstep (command_delay {delay}): status "
         f"{info['status']}, passed {summary['passed']}, "
         f"real-time factor {summary.get('real_time_factor') or float('nan'):.3f} (loop: sim "
         f"{loop_sim:.2f} s in {loop_wall:.2f} s wall; target >= 1.0); the bridge process "
@@ -104,7 +112,8 @@ def bench(
     if recorder:
         print(f"   {'recorder':<22} {recorder[0]} messages, CPU {recorder[1]:.2f} s")
     if (out / "run.mcap").is_file():
-        median, p99, worst, share = reference_lag(out / "run.mcap")
+        actuation = float(parameters("wbc").get("actuation_delay", 0.0))
+        median, p99, worst, share = reference_lag(out / "run.mcap", actuation)
         print(
             f"   age of the reference the wbc used: median {median:.1f} ms, p99 {p99:.0f} ms, "
             f"max {worst:.0f} ms (lockstep: 2-5 ms); {share:.3f} references per estimate "
@@ -127,7 +136,7 @@ def main() -> int:
     parser.add_argument("--out", type=pathlib.Path, default=None, help="keep the run here")
     parser.add_argument("--no-mpc", action="store_true", help="skip the MPC vs qpmpc replay")
     parser.add_argument("--command-delay", type=int, default=None,
-                        help="the bridge's command_delay [ticks] (default: the scenario's)")
+                        help="the bridge's command_delay [ticks] (default: the run's, 1)")
     parser.add_argument("--mpc-repeat", type=int, default=3, help="replays of each MPC walk")
     args = parser.parse_args()
     print(f"load average (1, 5, 15 min) {' '.join(f'{x:.2f}' for x in os.getloadavg())}")

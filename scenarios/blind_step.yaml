@@ -50,7 +50,9 @@ nodes:
   sim_bridge: {}
   wbc:
     early_touchdown: true
-    qp: {friction: 0.9, min_normal_force: 100.0}   # [-] the floor's mu is 1.0; [N] the stance on the platform kept loaded
+    # [-] the floor's mu is 1.0; [N] the stance on the platform kept loaded; [m] with the walking
+    # graph's 1 ms actuation delay the measured CoP left the sole by 1.03 mm with the 1 cm margin
+    qp: {friction: 0.9, min_normal_force: 100.0, cop_margin: 0.012}
   footstep_planner:
     footsteps: &footsteps {half_foot_distance: 0.181, foot_rectangle: [-0.16, 0.16, -0.07, 0.09], max_step_forward: 0.5, late_touchdown_speed: 0.4}  # [m], [m/s]
   mpc_planner:

@@ -96,20 +96,25 @@ def test_mode_override_reaches_the_bridge(scenario, tmp_path: pathlib.Path) -> N
     assert plan["sim_bridge"].params["mode"] == "realtime"
 
 
-def test_lockstep_pipelines_the_planners_and_a_scenario_may_delay_the_commands(
+def test_lockstep_pipelines_the_planners_and_delays_the_commands_one_tick(
     tmp_path: pathlib.Path,
 ) -> None:
-    """Lockstep: the wbc uses the reference of its estimate before the last; the bridge applies
-    the answer to the last state unless the scenario sets a command_delay."""
+    """Lockstep walking: the wbc uses the reference of its estimate before the last; the bridge
+    applies each answer one tick late and the wbc carries its state over that time, unless the
+    scenario sets another command_delay (then the wbc's actuation_delay follows it)."""
     walk = load_scenario(ROOT / "scenarios" / "walk_forward.yaml")
     plan = {n.key: n for n in plan_run(walk, tmp_path, "lockstep")}
     assert plan["wbc"].params["reference_lockstep"] and plan["wbc"].params["reference_lag"] == 2
-    assert "command_delay" not in plan["sim_bridge"].params  # the bridge's default: 0
+    assert plan["sim_bridge"].params["command_delay"] == 1
+    assert plan["wbc"].params["actuation_delay"] == pytest.approx(0.001)
     realtime = {n.key: n for n in plan_run(walk, tmp_path, "realtime")}
     assert "reference_lag" not in realtime["wbc"].params
-    own = dataclasses.replace(walk, nodes={**walk.nodes, "sim_bridge": {"command_delay": 1}})
-    assert {n.key: n for n in plan_run(own, tmp_path, "lockstep")}[
-        "sim_bridge"].params["command_delay"] == 1
+    assert "command_delay" not in realtime["sim_bridge"].params
+    assert "actuation_delay" not in realtime["wbc"].params
+    own = dataclasses.replace(walk, nodes={**walk.nodes, "sim_bridge": {"command_delay": 0}})
+    plan = {n.key: n for n in plan_run(own, tmp_path, "lockstep")}
+    assert plan["sim_bridge"].params["command_delay"] == 0
+    assert plan["wbc"].params["actuation_delay"] == 0.0
 
 
 def test_world_json_is_what_the_bridge_parses(scenario, tmp_path: pathlib.Path) -> None:

@@ -114,6 +114,11 @@ PLANNER_LOCKSTEP: dict[str, dict[str, Any]] = {
     "mpc_planner": {"plan_delay": 0.02, "reference_period": REFERENCE_PERIOD},
 }
 """What a lockstep run with an mpc_planner adds: the planners join the lockstep (deterministic)."""
+WALKING_COMMAND_DELAY = 1
+"""[ticks] The bridge's `command_delay` in a lockstep run with an mpc_planner: each answer acts one
+control period after its state, as over a robot's bus, and the bridge steps while the wbc
+computes (walk_forward's real-time factor ~+15 %, README); the wbc's `actuation_delay` is set to
+the same time (a scenario's `nodes.sim_bridge.command_delay` sets both)."""
 ESTIMATE_READERS = ("mpc_planner", "footstep_planner", "forward_model_replanner")
 """Nodes subscribing /estimated_state (the wbc's `estimate_readers`, with the recorder)."""
 
@@ -232,6 +237,11 @@ def scenario_parameters(
         params.update(commands=commands_json(scenario))
     if mode == "lockstep" and "mpc_planner" in scenario.nodes:
         params.update(PLANNER_LOCKSTEP.get(key, {}))
+        delay = scenario.nodes.get(SIM_BRIDGE, {}).get("command_delay", WALKING_COMMAND_DELAY)
+        if key == SIM_BRIDGE:
+            params.update(command_delay=WALKING_COMMAND_DELAY)
+        elif key == "wbc":
+            params.update(actuation_delay=delay / float(scenario.physics.control_rate))
         if key == "wbc":  # its first tick waits until the planners (and recorder) read estimates
             recorded = recording and "/estimated_state" not in journaled
             keys = list(scenario.nodes)
