@@ -34,7 +34,7 @@ commands:
   - {t: 2.0, cmd_vel: {vx: 0.2}}   # [m/s] x 8 s = 1.6 m
   - {t: 10.0, cmd_vel: {vx: 0.0}}
 nodes:
-  sim_bridge: {}
+  sim_bridge: {command_delay: 0}   # the tries below ran without the walking graph's 1-tick delay (not passing either way)
   wbc:
     qp: {friction: 0.9, cop_margin: 0.002, torque_weight_joints: [LAnkLat, RAnkLat], torque_weights: [1.0, 1.0], w_com_y: 0.1, w_force: 0.0}   # [-], [m] CoP bound: 16 of 20 mm
   footstep_planner:

@@ -30,7 +30,7 @@ commands:
   - {t: 2.0, cmd_vel: {vx: 0.15}}   # [m/s] x 1.5 s = 0.225 m steps
   - {t: 17.0, cmd_vel: {vx: 0.0}}
 nodes:
-  sim_bridge: {}
+  sim_bridge: {command_delay: 0}   # the tries below ran without the walking graph's 1-tick delay (not passing either way)
   wbc:
     qp: {friction: 0.9, joint_limit_horizon: 0.02, joint_limit_margin: 0.1, joint_limit_braking: 10.0}   # [-], [s], [rad], [rad/s^2]
     posture_joints: [LKneeSag, RKneeSag]
