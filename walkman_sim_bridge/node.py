@@ -25,6 +25,7 @@ from walkman_msgs_py import cdr, topics
 from walkman_msgs_py.params import declare_config
 from walkman_msgs_py.qos import make_publisher, make_subscription
 from walkman_msgs_py.records import JointCommandRecord
+from walkman_msgs_py.validation import JointCommandValidator
 from walkman_sim_bridge.config import BridgeConfig, SimParameters, sim_config_from_parameters
 from walkman_sim_bridge.pacing import CommandWatchdog, ProgressMeter
 from walkman_sim_bridge.ros_messages import SensorMessages, newest_valid_command
@@ -42,6 +43,7 @@ class SimBridgeNode(Node):
         self.sim = simulator or MujocoSimulator(sim_config_from_parameters(params, *bridge.world()))
         self.tick_stats = common.TickStats(self.get_name())
         self.msgs = SensorMessages(self.sim.reset(), serialize_message)
+        self._validate = JointCommandValidator(self.sim.joint_names, self.sim.effort_limit)
         self._out = [(make_publisher(self, t), p.buffer) for t, p in self.msgs.in_order]
         self._joint_states = next(pub for pub, _ in self._out if pub.topic_name == "/joint_states")
         self._commands = make_subscription(self, topics.JOINT_COMMAND, self._on_command, raw=True)
@@ -81,7 +83,7 @@ class SimBridgeNode(Node):
 
         Damping only if no valid command ever came. Rejections are logged, rate-limited.
         """
-        good, errors = newest_valid_command(msgs, self.sim.joint_names, self.sim.effort_limit)
+        good, errors = newest_valid_command(msgs, self._validate)
         for error in errors:
             self.get_logger().warning(f"rejected /joint_command: {error}", throttle_duration_sec=1)
         if good is not None:

@@ -91,37 +91,23 @@ class SensorMessages:
         return [(topic, bytes(p.buffer)) for topic, p in self.in_order]
 
 
-# One validator per (joint order, limits): it caches the reorder index of the sender's order.
-_VALIDATORS: dict[tuple, JointCommandValidator] = {}
-_LAST_VALIDATOR: list[Any] = []  # [names, effort_limit, validator] of the last call
-
-
 _READ_COMMAND = cdr.JointCommandReader()
 
 
-def newest_valid_command(msgs: list[Any], names: tuple[str, ...], effort_limit: np.ndarray
+def newest_valid_command(msgs: list[Any], validate: JointCommandValidator
                          ) -> tuple[JointCommandRecord | None, list[str]]:
     """The newest of `msgs` (walkman_msgs/JointCommand, or its CDR bytes) that validates, and why
     the others failed.
 
     Args:
         msgs: commands in arrival order.
-        names: the model's joint order (the returned record is reordered to it).
-        effort_limit: (n,) torque limits [N m] (`validate_joint_command`).
+        validate: the driver's validator (its model's joint order and torque limits; it caches
+            the reorder index of the sender's order); the record is reordered to that order.
 
     Returns:
         (the record or None, the rejection messages).
     """
     good, errors = None, []
-    last = _LAST_VALIDATOR
-    if last and last[0] is names and last[1] is effort_limit:  # the bridge's, every tick
-        validate = last[2]
-    else:
-        key = (names, tuple(np.asarray(effort_limit, dtype=float).tolist()))
-        validate = _VALIDATORS.get(key)
-        if validate is None:
-            validate = _VALIDATORS[key] = JointCommandValidator(names, effort_limit)
-        _LAST_VALIDATOR[:] = [names, effort_limit, validate]  # held: the identities stay valid
     for msg in msgs:
         try:
             rec = _READ_COMMAND(msg) if isinstance(msg, bytes) else cv.joint_command_from_ros(msg)

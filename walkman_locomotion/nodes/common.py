@@ -113,8 +113,9 @@ def subscribe_sensors(node: Any, on_readings: Callable[[SensorReadings], None],
 def polled_subscription(node: Any, topic: topics.Topic) -> Any:
     """A raw subscription to `topic` (reader QoS) that no executor wakes for (`take_raw`).
 
-    A wake-up per message costs a process ~35 us of CPU. It belongs to a helper node `<name>_polled` with the node's namespace and topic remaps
-    (not the process's `__node` remap), made once and destroyed with the node.
+    A wake-up per message costs a process ~35 us of CPU. It belongs to a helper node
+    `<name>_polled` with the node's namespace and topic remaps (not the process's `__node`
+    remap), made once and destroyed with the node.
     """
     helper = getattr(node, "_walkman_polled_node", None)
     if helper is None:
@@ -135,14 +136,19 @@ def polled_subscription(node: Any, topic: topics.Topic) -> Any:
                                       reader_qos_for(topic), raw=True)
 
 
-def take_raw(subscription: Any) -> list[bytes]:
-    """Every message waiting in a raw `subscription` (oldest first)."""
+def take_waiting(subscription: Any) -> list[tuple[Any, dict]]:
+    """Every (message, info) waiting in `subscription` (oldest first; bytes if it is raw)."""
     taken = []
     with subscription.handle:
-        handle, msg_type = subscription.handle, subscription.msg_type
-        while (msg_info := handle.take_message(msg_type, True)) is not None:
-            taken.append(msg_info[0])
+        handle, msg_type, raw = subscription.handle, subscription.msg_type, subscription.raw
+        while (msg_info := handle.take_message(msg_type, raw)) is not None:
+            taken.append(msg_info)
     return taken
+
+
+def take_raw(subscription: Any) -> list[bytes]:
+    """Every message waiting in a raw `subscription` (oldest first)."""
+    return [data for data, _ in take_waiting(subscription)]
 
 
 def _untaken(data: bytes) -> None:
@@ -305,13 +311,12 @@ def take_leftovers(node: Any) -> int:
 
     taken = 0
     for sub in list(node.subscriptions):
-        with sub.handle:
-            while (msg_info := sub.handle.take_message(sub.msg_type, sub.raw)) is not None:
-                if sub._callback_type is Subscription.CallbackType.MessageOnly:
-                    sub.callback(msg_info[0])
-                else:
-                    sub.callback(*msg_info)
-                taken += 1
+        for msg_info in take_waiting(sub):
+            if sub._callback_type is Subscription.CallbackType.MessageOnly:
+                sub.callback(msg_info[0])
+            else:
+                sub.callback(*msg_info)
+            taken += 1
     return taken
 
 

@@ -105,6 +105,11 @@ NODE_MODULES: dict[str, NodeEntry] = {
 
 
 REFERENCE_PERIOD = 0.004  # [s] the lockstep planner's: 250 Hz of references, carried to each tick
+WALKING_COMMAND_DELAY = 1
+"""[ticks] The bridge's `command_delay` in a lockstep run with an mpc_planner: each answer acts one
+control period after its state, as over a robot's bus, and the bridge steps while the wbc
+computes (walk_forward's real-time factor ~+15 %, README); the wbc's `actuation_delay` is set to
+the same time (a scenario's `nodes.sim_bridge.command_delay` sets both)."""
 PLANNER_LOCKSTEP: dict[str, dict[str, Any]] = {
     # tick k uses the reference of the estimate of k-2 (the planner computes while the wbc does),
     # or the last the planner answered by then: it answers one estimate per REFERENCE_PERIOD
@@ -112,13 +117,10 @@ PLANNER_LOCKSTEP: dict[str, dict[str, Any]] = {
     "footstep_planner": {"decision_period": 0.1},  # [s] inputs at (n + 1/2) 0.1 s, or touch-downs
     # [s] a plan re-made at a touch-down is taken 20 ticks on
     "mpc_planner": {"plan_delay": 0.02, "reference_period": REFERENCE_PERIOD},
+    SIM_BRIDGE: {"command_delay": WALKING_COMMAND_DELAY},
 }
-"""What a lockstep run with an mpc_planner adds: the planners join the lockstep (deterministic)."""
-WALKING_COMMAND_DELAY = 1
-"""[ticks] The bridge's `command_delay` in a lockstep run with an mpc_planner: each answer acts one
-control period after its state, as over a robot's bus, and the bridge steps while the wbc
-computes (walk_forward's real-time factor ~+15 %, README); the wbc's `actuation_delay` is set to
-the same time (a scenario's `nodes.sim_bridge.command_delay` sets both)."""
+"""What a lockstep run with an mpc_planner adds: the planners join the lockstep (deterministic),
+and the bridge applies each answer one tick late (WALKING_COMMAND_DELAY)."""
 ESTIMATE_READERS = ("mpc_planner", "footstep_planner", "forward_model_replanner")
 """Nodes subscribing /estimated_state (the wbc's `estimate_readers`, with the recorder)."""
 
@@ -237,12 +239,10 @@ def scenario_parameters(
         params.update(commands=commands_json(scenario))
     if mode == "lockstep" and "mpc_planner" in scenario.nodes:
         params.update(PLANNER_LOCKSTEP.get(key, {}))
-        delay = scenario.nodes.get(SIM_BRIDGE, {}).get("command_delay", WALKING_COMMAND_DELAY)
-        if key == SIM_BRIDGE:
-            params.update(command_delay=WALKING_COMMAND_DELAY)
-        elif key == "wbc":
+        if key == "wbc":  # carries its state over the bridge's delay (a scenario's own, if set)
+            delay = scenario.nodes.get(SIM_BRIDGE, {}).get("command_delay", WALKING_COMMAND_DELAY)
             params.update(actuation_delay=delay / float(scenario.physics.control_rate))
-        if key == "wbc":  # its first tick waits until the planners (and recorder) read estimates
+            # its first tick waits until the planners (and recorder) read estimates
             recorded = recording and "/estimated_state" not in journaled
             keys = list(scenario.nodes)
             shared = sum(len(g) - 1 for g in shared_processes(keys, NODE_MODULES)
