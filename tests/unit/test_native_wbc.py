@@ -89,6 +89,7 @@ CASES = {
     "contact damping": WbcQpConfig(contact_damping=20.0),
     "weights": WbcQpConfig(
         w_com_y=0.1, torque_weight_joints=("LAnkLat", "RAnkLat"), torque_weights=(1.0, 2.0)),
+    "full QP": WbcQpConfig(eliminate_equalities=False),
 }
 
 
@@ -119,8 +120,29 @@ def test_native_qp_assembles_and_solves_what_the_python_qp_does(variant, case, l
         y, z = native.multipliers()
         y_ref, z_ref = python.multipliers()
         np.testing.assert_allclose(z, z_ref, atol=1e-6 * max(1.0, np.abs(z_ref).max()))
+        np.testing.assert_allclose(y, y_ref, atol=1e-6 * max(1.0, np.abs(y_ref).max()))
         q = pin.integrate(robot.model, q, 0.002 * v)
         v = v + 0.002 * expected.a
+
+
+def test_native_rank_deficient_equalities_are_solved_by_the_full_qp(library, monkeypatch) -> None:  # noqa: ANN001
+    """Both fall back to the full QP where A is taken as rank-deficient (here: every A)."""
+    from walkman_locomotion.control import equality_elimination
+
+    monkeypatch.setattr(equality_elimination, "RANK_TOLERANCE", 1.0)
+    robot, python, native, q, v = _pair("lower_body", WbcQpConfig(), library)
+    native._kernel.set({"rank_tolerance": 1.0})
+    for k, contact in enumerate([(True, True), (False, True), (True, True)]):
+        targets = _targets(RobotModel(robot.model), q, contact, k)
+        robot.update(q, v)
+        expected = python.solve(q, v, targets)
+        got = native.solve(q, v, targets)
+        assert not python._eliminated
+        scale = np.abs(expected.tau).max()
+        np.testing.assert_allclose(got.tau, expected.tau, atol=1e-7 * scale)
+        y, _ = native.multipliers()
+        y_ref, _ = python.multipliers()
+        np.testing.assert_allclose(y, y_ref, atol=1e-6 * max(1.0, np.abs(y_ref).max()))
 
 
 def test_native_orientation_rows_of_a_frame_off_the_base(library) -> None:  # noqa: ANN001

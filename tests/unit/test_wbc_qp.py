@@ -90,9 +90,10 @@ def _check_constraints(
         assert x0 - TOL <= -my / fz <= x1 + TOL and y0 - TOL <= mx / fz <= y1 + TOL  # (5.11)
 
 
+@pytest.mark.parametrize("eliminate", [True, False], ids=["null space", "full"])
 @pytest.mark.parametrize("variant", ["lower_body", "full_body"])
-def test_standing_solution_is_feasible_and_optimal(variant: str) -> None:
-    robot, qp, q, v = _setup(variant, WbcQpConfig())
+def test_standing_solution_is_feasible_and_optimal(variant: str, eliminate: bool) -> None:
+    robot, qp, q, v = _setup(variant, WbcQpConfig(eliminate_equalities=eliminate))
     sol = qp.solve(q, v, _targets(robot, q, dp_com=np.array([0.02, -0.01, 0.0])))
     _check_constraints(robot, qp, sol, (True, True), v)
     # KKT: stationarity and complementarity with proxsuite's multipliers
@@ -171,14 +172,18 @@ def test_no_torque_to_hold_the_robot_raises_infeasible_with_the_problem() -> Non
     )
 
 
-def test_a_failing_qp_stays_short_and_solves_once_a_tick_from_scratch() -> None:
+@pytest.mark.parametrize("eliminate", [True, False], ids=["null space", "full"])
+def test_a_failing_qp_stays_short_and_solves_once_a_tick_from_scratch(eliminate: bool) -> None:
     """Iterations capped (max_iterations x max_inner_iterations in all); after a failed tick the
     next one is one cold solve, not a warm one and a cold retry; a cold solve starts from the
     equality-constrained guess (in warm-start mode `init` kept the failed result as its start)."""
-    config = WbcQpConfig(torque_limit_scale=0.01, min_normal_force=2000.0)
+    config = WbcQpConfig(
+        torque_limit_scale=0.01, min_normal_force=2000.0, eliminate_equalities=eliminate
+    )
     robot, qp, q, v = _setup("lower_body", config)
     calls: list[str] = []
-    solver = qp._qp
+    name = "_qp_reduced" if eliminate else "_qp"
+    solver = getattr(qp, name)
     init, update = solver.init, solver.update
 
     class Spy:  # proxsuite's QP object takes no new attributes: wrap it
@@ -199,19 +204,20 @@ def test_a_failing_qp_stays_short_and_solves_once_a_tick_from_scratch() -> None:
         def solve(self):  # noqa: ANN201
             return solver.solve()
 
-    qp._qp = Spy()
+    setattr(qp, name, Spy())
     for _ in range(3):
         with pytest.raises(InfeasibleQP):
             qp.solve(q, v, _targets(robot, q))
         assert solver.results.info.iter <= config.max_iterations * config.max_inner_iterations
     cold = "init EQUALITY_CONSTRAINED_INITIAL_GUESS"
     assert calls == [cold, cold, cold]  # the first solve is cold anyway; then one a tick
-    ok = WbcQpConfig()
+    ok = WbcQpConfig(eliminate_equalities=eliminate)
     robot, qp, q, v = _setup("lower_body", ok)
     qp.solve(q, v, _targets(robot, q))
-    assert qp._qp.settings.initial_guess.name == "WARM_START_WITH_PREVIOUS_RESULT"
+    solver = getattr(qp, name)
+    assert solver.settings.initial_guess.name == "WARM_START_WITH_PREVIOUS_RESULT"
     qp.solve(q, v, _targets(robot, q))  # warm: solved in far fewer iterations than the cap
-    assert qp._qp.results.info.iter < ok.max_iterations
+    assert solver.results.info.iter < ok.max_iterations
 
 
 def test_contact_wrench_rows_match_friction_and_cop() -> None:
@@ -303,10 +309,10 @@ def test_friction_margin_is_validated() -> None:
 
 @pytest.mark.parametrize("variant", ["lower_body", "full_body"])
 def test_each_solve_starts_from_the_last_solution(variant: str) -> None:
-    """Warm start from the last solution: the same state solved again starts at the previous x and stops there (0
-    iterations, the same solution); the next tick (one 1 ms step on) takes a few iterations, no
-    more than a fresh solver from the equality-constrained guess, and both land on the same
-    optimum."""
+    """Warm start from the last solution: the same state solved again starts at the previous x
+    and stops there (0 iterations, the same solution); the next tick (one 1 ms step on) takes a
+    few iterations, no more than a fresh solver from the equality-constrained guess, and both
+    land on the same optimum."""
     robot, qp, q, v = _setup(variant, WbcQpConfig())
     targets = _targets(robot, q)
     first = qp.solve(q, v, targets)
@@ -395,3 +401,37 @@ def test_per_joint_torque_weights_and_lateral_com_weight() -> None:
     with pytest.raises(ConfigError, match="not joints"):
         WbcQP(WbcQpConfig(torque_weight_joints=("Elbow",), torque_weights=(1.0,)), robot,
               (wd.sole_rectangle("left"), wd.sole_rectangle("right")))
+
+
+def _solve_sequence(config: WbcQpConfig) -> tuple[WbcQP, list[np.ndarray]]:
+    """X of each tick of a double, single, single (other foot), double support sequence."""
+    robot, qp, q, v = _setup("lower_body", config, seed=7)
+    solutions = []
+    for contact in [(True, True), (True, False), (False, True), (True, True)]:
+        robot.update(q, v)
+        sol = qp.solve(q, v, _targets(robot, q, contact, dp_com=np.array([0.01, -0.02, 0.0])))
+        solutions.append(np.concatenate((sol.a, sol.wrenches.ravel())))
+    return qp, solutions
+
+
+def test_the_null_space_qp_and_the_full_qp_have_the_same_solution() -> None:
+    """Solved tightly, both forms agree on every contact set (the same problem)."""
+    tight = {"eps_abs": 1e-10, "max_iterations": 1000, "max_inner_iterations": 1000}
+    reduced, xs = _solve_sequence(WbcQpConfig(**tight))
+    full, xs_full = _solve_sequence(WbcQpConfig(**tight, eliminate_equalities=False))
+    assert reduced._eliminated and not full._eliminated
+    for x, x_full in zip(xs, xs_full, strict=True):
+        np.testing.assert_allclose(x, x_full, atol=1e-6 * max(1.0, np.abs(x_full).max()))
+
+
+def test_rank_deficient_equalities_are_solved_by_the_full_qp(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    from walkman_locomotion.control import equality_elimination
+
+    _, xs_full = _solve_sequence(WbcQpConfig(eliminate_equalities=False))
+    monkeypatch.setattr(equality_elimination, "RANK_TOLERANCE", 1.0)  # every A deficient
+    qp, xs = _solve_sequence(WbcQpConfig())
+    assert not qp._eliminated
+    for x, x_full in zip(xs, xs_full, strict=True):
+        np.testing.assert_allclose(x, x_full, atol=1e-12 * max(1.0, np.abs(x_full).max()))

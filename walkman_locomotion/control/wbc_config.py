@@ -100,6 +100,9 @@ class WbcQpConfig:
     max_iterations: int = 20  # proxsuite outer (ALM) iteration cap
     max_inner_iterations: int = 20  # proxsuite inner iteration cap per outer iteration
     eps_abs: float = 1e-6  # proxsuite absolute tolerance
+    # solve over A's null space (control/equality_elimination.py; the same solution, about a
+    # third of the solve time); False, or A rank-deficient: the full QP with its equalities
+    eliminate_equalities: bool = True
 
     @property
     def friction_pyramid(self) -> float:

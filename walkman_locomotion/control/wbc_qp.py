@@ -29,6 +29,8 @@ foot-CoM distance (5.18) and joint torque (5.19). proxsuite: initial-guess mode 
 (0.8.0 segfaulted otherwise), `update` + warm-started `solve` each tick, one cold retry on failure
 (a cold solve starts from the equality-constrained guess, not from the failed result)
 (while failing, one cold solve a tick; iterations capped: a failing tick stays short).
+By default proxsuite solves the problem over the equalities' null space, X = X_0 + Z z
+(`equality_elimination`), and the full problem only where the equalities lose rank.
 """
 
 from __future__ import annotations
@@ -42,6 +44,7 @@ import pinocchio as pin
 import proxsuite
 
 from walkman_locomotion.control.contact_geometry import WRENCH_ROWS, contact_wrench_rows
+from walkman_locomotion.control.equality_elimination import EqualityElimination
 from walkman_locomotion.control.tasks import (
     CentroidalMomentumTask,
     FootTask,
@@ -175,17 +178,6 @@ class WbcQP:
             )
         if n_limits:  # q_ddot of the joints, bounded per tick (`_joint_limit_bounds`)
             C[n_in - nj :, 6:nv] = np.eye(nj)
-        qp = proxsuite.proxqp.dense.QP(n_x, n_eq, n_in)
-        # proxsuite 0.8.0 segfaulted when the warm start was switched on between init and the
-        # first solve: the mode is chosen before init, and switched back to warm after a solve
-        # (`_solve_cold`).
-        qp.settings.initial_guess = EQUALITY_CONSTRAINED
-        qp.settings.eps_abs = c.eps_abs
-        qp.settings.eps_rel = 0.0
-        qp.settings.max_iter = c.max_iterations
-        qp.settings.max_iter_in = c.max_inner_iterations
-        qp.settings.verbose = False
-
         self.config, self.robot, self.tasks = config, robot, tasks
         self.n_x, self.n_eq, self.n_in = n_x, n_eq, n_in
         self.rectangles = rects  # type: ignore[assignment]
@@ -203,18 +195,20 @@ class WbcQP:
         self._u = np.full(n_in, _INF)
         # eps/2 ||X||^2 in the tasks' units: q_ddot [m/s^2, rad/s^2], lambda / (m g) (wbc_config);
         # eps/2 ||lambda||^2 in newtons would pull the contact forces towards equal shares.
-        reg = np.full(n_x, c.w_regularization)
-        reg[nv:] /= (robot.mass * -robot.gravity[2]) ** 2
-        self._reg = np.diag(reg)
+        self._reg = np.full(n_x, c.w_regularization)  # the diagonal of eps D^2
+        self._reg[nv:] /= (robot.mass * -robot.gravity[2]) ** 2
         self._tau_max = robot.tau_max * c.torque_limit_scale
         self._neg_tau_max = -self._tau_max
         margin = c.joint_limit_margin
         self._q_min = robot.q_min + margin
         self._q_max = robot.q_max - margin
         self._n_limits = n_limits
-        self._qp = qp
-        self._initialised = False
-        self._failed = False  # the last solve failed (its successor is not retried cold)
+        self._qp = _proxsuite_qp(n_x, n_eq, n_in, c)  # the full problem
+        self._elimination = EqualityElimination(n_x, n_eq, n_in)
+        self._qp_reduced = _proxsuite_qp(n_x - n_eq, 0, n_in, c)  # over the null space
+        self._eliminated = False  # the last solve was over the null space
+        self._warm: proxsuite.proxqp.dense.QP | None = None  # the solver of the last success
+        self._x = np.zeros(n_x)  # the last solution
         self._contact: tuple[bool, bool] | None = None
         self._task_names = tuple(t.name for t in tasks)
         self._task_rows = [  # each task's views into the stacked rows, made once
@@ -282,9 +276,12 @@ class WbcQP:
             self._joint_limit_bounds(q[7:], v[6:])
         for task, A_k, b_k in self._task_rows:  # noqa: N806
             task.fill(ctx, targets, A_k, b_k)
+
+    def _full_objective(self) -> None:
+        """H = T^T T + eps D^2 and g = -T^T r from the stacked task rows (5.6)."""
         T, r = self._T, self._r  # noqa: N806
         np.matmul(T.T, T, out=self._H)
-        self._H += self._reg
+        self._H.flat[:: self.n_x + 1] += self._reg
         np.matmul(r, T, out=self._g)
         np.negative(self._g, out=self._g)
 
@@ -350,41 +347,41 @@ class WbcQP:
         """
         t0 = time.perf_counter()
         self._assemble(q, v, targets)
+        elimination = self._elimination
+        eliminated = self.config.eliminate_equalities and elimination.factor(self._A, self._b)
+        if eliminated:
+            qp = self._qp_reduced
+            problem = elimination.reduce(self._T, self._r, self._reg, self._C, self._l, self._u)
+        else:
+            qp = self._qp
+            self._full_objective()
+            problem = (self._H, self._g, self._A, self._b, self._C, self._l, self._u)
         t1 = time.perf_counter()
-        qp = self._qp
-        warm = self._initialised and not self._failed  # after a failure: from scratch
+        warm = self._warm is qp  # after a failure, or a change of form: from scratch
         if warm:
-            qp.update(self._H, self._g, self._A, self._b, self._C, self._l, self._u)
+            qp.update(*problem)
             qp.solve()
         else:
-            self._solve_cold()
-        results = qp.results
-        info = results.info
-        x = np.array(results.x)  # results.x does not own its memory
+            solve_from_scratch(qp, problem, _WARM)
+        x = elimination.solution(qp.results.x) if eliminated else np.array(qp.results.x)
+        info = qp.results.info
         if (info.status != _SOLVED or not math.isfinite(x.sum())) and warm:
             # The warm-started ALM sometimes reports infeasibility on a feasible problem after a
             # violent state change: retry once from scratch before giving up (one solve a tick
             # while failing: the next tick starts from scratch).
-            self._solve_cold()
-            results = qp.results
-            info = results.info
-            x = np.array(results.x)
+            solve_from_scratch(qp, problem, _WARM)
+            x = elimination.solution(qp.results.x) if eliminated else np.array(qp.results.x)
+            info = qp.results.info
         t2 = time.perf_counter()
-        self._failed = info.status != _SOLVED or not math.isfinite(x.sum())
-        if self._failed:
+        failed = info.status != _SOLVED or not math.isfinite(x.sum())
+        self._warm = None if failed else qp
+        self._eliminated, self._x = eliminated, x
+        if failed:
             raise InfeasibleQP(
                 f"proxsuite status {info.status} after {info.iter} iterations "
                 f"(primal residual {info.pri_res:.2e}, dual {info.dua_res:.2e}), "
                 f"contact {targets.contact}",
-                problem={
-                    "H": self._H.copy(),
-                    "g": self._g.copy(),
-                    "A": self._A.copy(),
-                    "b": self._b.copy(),
-                    "C": self._C.copy(),
-                    "l": self._l.copy(),
-                    "u": self._u.copy(),
-                },
+                problem={key: value.copy() for key, value in self.problem.items()},
             )
         nv, ctx = self.robot.nv, self._ctx
         wrenches = x[nv:].reshape(2, 6)
@@ -402,23 +399,24 @@ class WbcQP:
             task_errors=np.array([t.error for t in self.tasks]),
         )
 
-    def _solve_cold(self) -> None:
-        """Solve from scratch (`proxsuite_restart`), then warm again."""
-        problem = (self._H, self._g, self._A, self._b, self._C, self._l, self._u)
-        solve_from_scratch(self._qp, problem, _WARM)
-        self._initialised = True
-
     def multipliers(self) -> tuple[np.ndarray, np.ndarray]:
-        """Dual variables of the last solve: y (n_eq,) and z (n_in,).
+        """Dual variables of the last solve: y (n_eq,) and z (n_in,) of the full problem.
 
-        proxsuite's signs: z > 0 at an active upper bound, z < 0 at an active lower one.
+        proxsuite's signs: z > 0 at an active upper bound, z < 0 at an active lower one. Over
+        the null space, y is recovered from the full problem's stationarity.
         """
-        results = self._qp.results
-        return np.array(results.y), np.array(results.z)
+        if not self._eliminated:
+            results = self._qp.results
+            return np.array(results.y), np.array(results.z)
+        z = np.array(self._qp_reduced.results.z)
+        self._full_objective()
+        residual = self._H @ self._x + self._g + self._C.T @ z
+        return self._elimination.equality_multipliers(residual), z
 
     @property
     def problem(self) -> dict[str, np.ndarray]:
-        """The last assembled problem (H, g, A, b, C, l, u), for tests and other solvers."""
+        """The last assembled full problem (H, g, A, b, C, l, u), for tests and other solvers."""
+        self._full_objective()
         return {
             "H": self._H,
             "g": self._g,
@@ -428,6 +426,22 @@ class WbcQP:
             "l": self._l,
             "u": self._u,
         }
+
+
+def _proxsuite_qp(n: int, n_eq: int, n_in: int, config: WbcQpConfig) -> proxsuite.proxqp.dense.QP:
+    """A proxsuite dense QP with the configured tolerance and iteration caps.
+
+    proxsuite 0.8.0 segfaulted when the warm start was switched on between init and the first
+    solve: the mode is chosen before init, and switched to warm after a solve (`proxsuite_restart`).
+    """
+    qp = proxsuite.proxqp.dense.QP(n, n_eq, n_in)
+    qp.settings.initial_guess = EQUALITY_CONSTRAINED
+    qp.settings.eps_abs = config.eps_abs
+    qp.settings.eps_rel = 0.0
+    qp.settings.max_iter = config.max_iterations
+    qp.settings.max_iter_in = config.max_inner_iterations
+    qp.settings.verbose = False
+    return qp
 
 
 __all__ = ["WbcQP", "WbcSolution", "WbcTargets", "contact_wrench_rows"]

@@ -40,7 +40,7 @@ _DEFINES = (  # what Pinocchio's CMake config gives its users (pinocchioTargets.
 )
 # Pinocchio's algorithms are instantiated here, not taken from libpinocchio: built with AVX, this
 # library's Eigen objects did not match the ones libpinocchio was built for (it crashed).
-_FLAGS = ("-O2", "-std=c++17", "-shared", "-fPIC", "-fvisibility=hidden")
+_FLAGS = ("-O3", "-std=c++17", "-shared", "-fPIC", "-fvisibility=hidden")
 _SIMD = ("-mavx2", "-mfma")  # when /proc/cpuinfo lists both
 _BOOST_SERIALIZATION = "libboost_serialization.so"
 

@@ -14,6 +14,7 @@ import ctypes
 import numpy as np
 import pinocchio as pin
 
+from walkman_locomotion.control.equality_elimination import RANK_TOLERANCE
 from walkman_locomotion.control.native.kernel import Kernel
 from walkman_locomotion.control.tasks import (
     CentroidalMomentumTask,
@@ -92,10 +93,11 @@ class NativeWbcQP(WbcQP):
         weight = robot.mass * -robot.gravity[2]
         return {
             "C": self._C, "base": base.frame, "eps_abs": c.eps_abs, "max_iter": c.max_iterations,
+            "eliminate": float(c.eliminate_equalities), "rank_tolerance": RANK_TOLERANCE,
             "max_iter_in": c.max_inner_iterations, "min_normal_force": c.min_normal_force,
             "contact_damping": c.contact_damping, "tau_max": self._tau_max,
             "limit_horizon": c.joint_limit_horizon, "limit_braking": c.joint_limit_braking,
-            "q_min": self._q_min, "q_max": self._q_max, "reg": np.diag(self._reg),
+            "q_min": self._q_min, "q_max": self._q_max, "reg": self._reg,
             "mass": robot.mass, "com_sqrt_w": com.sqrt_w, "com_kp": com.kp, "com_kd": com.kd,
             "com_kd_angular": com.kd_angular,
             "base_sqrt_w": base.sqrt_w, "base_kp": base.kp, "base_kd": base.kd,
@@ -158,15 +160,13 @@ class NativeWbcQP(WbcQP):
             if self._integrates else None,
         )
 
-    @property
-    def problem(self) -> dict[str, np.ndarray]:
-        """The last assembled problem (H, g, A, b, C, l, u), copied from the kernel."""
+    def _full_objective(self) -> None:
+        """The last assembled full problem (H, g, A, b, C, l, u), copied from the kernel."""
         k = self._kernel
         k.lib.wbc_problem(
             k.handle, *(a.ctypes.data for a in (
                 self._H, self._g, self._A, self._b, self._C, self._l, self._u))
         )  # fmt: skip
-        return super().problem
 
     def multipliers(self) -> tuple[np.ndarray, np.ndarray]:
         """Dual variables y (n_eq,) and z (n_in,) of the last solve (proxsuite's signs)."""

@@ -6,7 +6,8 @@
 // name (wbc_set). Per tick the kernel updates Pinocchio at (q, v), fills the problem exactly as
 // WbcQP._assemble and the tasks' fill do (same rows, same order, same units), solves it with
 // proxsuite dense (the same warm start, cold retry and iteration caps as WbcQP.solve) and returns
-// the solution. Plain C ABI for ctypes: no Python headers, no binding library.
+// the solution. By default it solves over the equalities' null space (X = X_0 + Z z, the
+// twin of control/equality_elimination.py), the full problem where they lose rank. Plain C ABI for ctypes: no Python headers, no binding library.
 //
 // It also runs the base-state estimator's tick (estimation/base_state.py: IMU orientation, leg
 // odometry, F/T contacts with hysteresis), `wbc_estimate`, in a kernel of its own.
@@ -37,6 +38,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <map>
 #include <memory>
 #include <string>
@@ -58,6 +60,50 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// y <- (I - tau v v^T) y over len + 1 entries, v = [1; x[1..len]]
+inline void reflect(const double* x, double tau, double* y, int len) {
+  double w = y[0];
+  for (int i = 1; i <= len; ++i) w += x[i] * y[i];
+  w *= tau;
+  y[0] -= w;
+  for (int i = 1; i <= len; ++i) y[i] -= w * x[i];
+}
+
+// Householder QR in place, LAPACK dgeqr2's convention (numpy.linalg.qr's): H_k = I - tau_k v_k
+// v_k^T, v_k = [1; below the diagonal], R_kk = -sign(alpha) |x|. Plain loops: at the WBC's size
+// (30 x 18) they took half the time of Eigen's HouseholderQR and HouseholderSequence.
+void householder_qr(MatrixXd& a, VectorXd& tau) {
+  const int n = static_cast<int>(a.rows()), m = static_cast<int>(a.cols());
+  for (int k = 0; k < m; ++k) {
+    double* x = &a(k, k);
+    const int len = n - k - 1;
+    double sigma = 0.0;
+    for (int i = 1; i <= len; ++i) sigma += x[i] * x[i];
+    const double alpha = x[0];
+    if (sigma <= std::numeric_limits<double>::min()) {  // nothing below the diagonal
+      tau[k] = 0.0;
+      continue;
+    }
+    const double norm = std::sqrt(alpha * alpha + sigma);
+    const double beta = alpha >= 0.0 ? -norm : norm;
+    const double scale = 1.0 / (alpha - beta);
+    for (int i = 1; i <= len; ++i) x[i] *= scale;
+    tau[k] = (beta - alpha) / beta;
+    x[0] = beta;
+    for (int j = k + 1; j < m; ++j) reflect(x, tau[k], &a(k, j), len);
+  }
+}
+
+// y <- Q y, or Q^T y, for Q = H_0 ... H_{m-1} of householder_qr(a, tau)
+void apply_q(const MatrixXd& a, const VectorXd& tau, Eigen::Ref<MatrixXd> y, bool transpose) {
+  const int n = static_cast<int>(a.rows()), m = static_cast<int>(a.cols());
+  for (int s = 0; s < m; ++s) {
+    const int k = transpose ? s : m - 1 - s;
+    if (tau[k] == 0.0) continue;
+    for (int j = 0; j < y.cols(); ++j) reflect(&a(k, k), tau[k], &y(k, j), n - k - 1);
+  }
+}
+
 struct Kernel {
   pinocchio::Model model;
   pinocchio::Data data;
@@ -67,8 +113,12 @@ struct Kernel {
   // the problem, in proxsuite's column-major storage
   MatrixXd T, H, A, C, J, J_wa;
   VectorXd r, g, b, l, u, x, wrenches, tau_bias;
-  std::unique_ptr<pq::dense::QP<double>> solver;  // made by finish()
-  bool initialised = false, failed = false;
+  // its null-space form (EqualityElimination): A^T = Q R, X = x0 + Z z
+  MatrixXd QR, Y, TZ, RZ, H_z, C_z;  // QR: householder_qr of A^T; Y = Q [0 w; I 0] = [Z x0]
+  VectorXd tau, x0, g_z, l_z, u_z, Cx0, Tx0, Rx0;
+  std::unique_ptr<pq::dense::QP<double>> solver, reduced;  // full and null-space, by finish()
+  pq::dense::QP<double>* warm = nullptr;  // the solver of the last success
+  bool eliminate = true, eliminated = false, failed = false;
   int contact[2] = {-1, -1};
   double errors[kTasks] = {0, 0, 0, 0, 0, 0, 0};
 
@@ -95,10 +145,35 @@ struct Kernel {
     l = VectorXd::Constant(nin, -kInf);
     u = VectorXd::Constant(nin, kInf);
     x = VectorXd::Zero(nx);
+    QR = MatrixXd::Zero(nx, neq);
+    Y = MatrixXd::Zero(nx, nx - neq + 1);
+    tau = VectorXd::Zero(neq);
+    TZ = MatrixXd::Zero(n_rows, nx - neq);
+    RZ = MatrixXd::Zero(nx, nx - neq);
+    Tx0 = VectorXd::Zero(n_rows);
+    Rx0 = VectorXd::Zero(nx);
+    H_z = MatrixXd::Zero(nx - neq, nx - neq);
+    C_z = MatrixXd::Zero(nin, nx - neq);
+    x0 = VectorXd::Zero(nx);
+    g_z = VectorXd::Zero(nx - neq);
+    l_z = VectorXd::Zero(nin);
+    u_z = VectorXd::Zero(nin);
+    Cx0 = VectorXd::Zero(nin);
     J = MatrixXd::Zero(12, nv);
     J_wa = MatrixXd::Zero(6, nv);
     wrenches = VectorXd::Zero(12);
     tau_bias = VectorXd::Zero(nj);
+  }
+
+  std::unique_ptr<pq::dense::QP<double>> make_solver(int n, int n_eq) const {  // _proxsuite_qp
+    auto qp = std::make_unique<pq::dense::QP<double>>(n, n_eq, nin);
+    qp->settings.initial_guess = pq::InitialGuessStatus::EQUALITY_CONSTRAINED_INITIAL_GUESS;
+    qp->settings.eps_abs = scalar("eps_abs");
+    qp->settings.eps_rel = 0.0;
+    qp->settings.max_iter = static_cast<int>(scalar("max_iter"));
+    qp->settings.max_iter_in = static_cast<int>(scalar("max_iter_in"));
+    qp->settings.verbose = false;
+    return qp;
   }
 
   const VectorXd& get(const char* name) const {
@@ -113,14 +188,9 @@ struct Kernel {
     const VectorXd& c = get("C");
     C = Eigen::Map<const RowMatX>(c.data(), nin, nx);
     base = static_cast<int>(scalar("base"));
-    solver = std::make_unique<pq::dense::QP<double>>(nx, neq, nin);
-    auto& qp = *solver;
-    qp.settings.initial_guess = pq::InitialGuessStatus::EQUALITY_CONSTRAINED_INITIAL_GUESS;
-    qp.settings.eps_abs = scalar("eps_abs");
-    qp.settings.eps_rel = 0.0;
-    qp.settings.max_iter = static_cast<int>(scalar("max_iter"));
-    qp.settings.max_iter_in = static_cast<int>(scalar("max_iter_in"));
-    qp.settings.verbose = false;
+    eliminate = scalar("eliminate") != 0.0;
+    solver = make_solver(nx, neq);
+    reduced = make_solver(nx - neq, 0);
     // constant task rows: posture (a scaled joint selection), force (lambda / m g)
     const VectorXd& sw_posture = get("posture_sqrt_w");
     int row = 6 + 3 + 6 + 6;
@@ -327,9 +397,57 @@ struct Kernel {
     force(row, c);
     row += 12;
     torque(row);
+  }
+
+  // H = T^T T + eps D^2, g = -T^T r (WbcQP._full_objective)
+  void full_objective() {
     H.noalias() = T.transpose() * T;
     H.diagonal() += get("reg");
     g.noalias() = -(T.transpose() * r);
+  }
+
+  // -- the null-space form (equality_elimination.py) -----------------------------------------
+
+  // QR of A^T: Z and x0; false if A is rank-deficient (EqualityElimination.factor)
+  bool factor() {
+    QR = A.transpose();
+    householder_qr(QR, tau);
+    const auto diagonal = QR.diagonal().cwiseAbs();
+    if (!(diagonal.minCoeff() > scalar("rank_tolerance") * diagonal.maxCoeff())) return false;
+    const int nz = nx - neq;
+    Y.setZero();
+    Y.bottomLeftCorner(nz, nz).setIdentity();
+    Y.col(nz).head(neq) =
+        QR.topRows(neq).triangularView<Eigen::Upper>().transpose().solve(b);  // R_1^-T b
+    apply_q(QR, tau, Y, false);
+    x0 = Y.col(nz);
+    return true;
+  }
+
+  void reduce() {  // EqualityElimination.reduce
+    const VectorXd& reg = get("reg");
+    const auto Z = Y.leftCols(nx - neq);
+    TZ.noalias() = T * Z;
+    H_z.noalias() = TZ.transpose() * TZ;
+    RZ = reg.asDiagonal() * Z;
+    H_z.noalias() += Z.transpose() * RZ;
+    Tx0.noalias() = T * x0;
+    Tx0 -= r;
+    g_z.noalias() = TZ.transpose() * Tx0;
+    Rx0 = reg.cwiseProduct(x0);
+    g_z.noalias() += Z.transpose() * Rx0;
+    C_z.noalias() = C * Z;
+    Cx0.noalias() = C * x0;
+    l_z = l - Cx0;
+    u_z = u - Cx0;
+  }
+
+  // y with A^T y = -(H x + g + C^T z) (EqualityElimination.equality_multipliers)
+  VectorXd equality_multipliers(const VectorXd& z) {
+    full_objective();
+    VectorXd s = -(H * x + g + C.transpose() * z);
+    apply_q(QR, tau, s, true);
+    return QR.topRows(neq).triangularView<Eigen::Upper>().solve(s.head(neq));
   }
 
   // -- tasks (control/tasks/) ----------------------------------------------------------------
@@ -458,20 +576,28 @@ struct Kernel {
 
   // -- solve (WbcQP.solve) -------------------------------------------------------------------
 
-  // from scratch after a failed warm solve (walkman_locomotion/proxsuite_restart.py)
-  void solve_cold() {
-    auto& qp = *solver;
-    qp.settings.initial_guess = pq::InitialGuessStatus::EQUALITY_CONSTRAINED_INITIAL_GUESS;
-    qp.init(H, g, A, b, C, l, u);
+  // the update + warm solve, or the solve from scratch (walkman_locomotion/proxsuite_restart.py)
+  void solve(pq::dense::QP<double>& qp, bool cold) {
+    if (cold) qp.settings.initial_guess = pq::InitialGuessStatus::EQUALITY_CONSTRAINED_INITIAL_GUESS;
+    if (eliminated) {
+      if (cold) qp.init(H_z, g_z, proxsuite::nullopt, proxsuite::nullopt, C_z, l_z, u_z);
+      else qp.update(H_z, g_z, proxsuite::nullopt, proxsuite::nullopt, C_z, l_z, u_z);
+    } else {
+      if (cold) qp.init(H, g, A, b, C, l, u);
+      else qp.update(H, g, A, b, C, l, u);
+    }
     qp.solve();
-    qp.settings.initial_guess = pq::InitialGuessStatus::WARM_START_WITH_PREVIOUS_RESULT;
-    initialised = true;
+    if (cold) qp.settings.initial_guess = pq::InitialGuessStatus::WARM_START_WITH_PREVIOUS_RESULT;
+    if (eliminated) {
+      x = x0;
+      x.noalias() += Y.leftCols(nx - neq) * qp.results.x;
+    } else {
+      x = qp.results.x;
+    }
   }
 
-  bool solved() const {
-    const auto& qp = *solver;
-    return qp.results.info.status == pq::QPSolverOutput::PROXQP_SOLVED &&
-           std::isfinite(qp.results.x.sum());
+  bool solved(const pq::dense::QP<double>& qp) const {
+    return qp.results.info.status == pq::QPSolverOutput::PROXQP_SOLVED && std::isfinite(x.sum());
   }
 
   void tick(const double* in, double* out) {
@@ -484,18 +610,20 @@ struct Kernel {
     const double t_dynamics = seconds_since(t0);
     const auto t1 = std::chrono::steady_clock::now();
     assemble(in);
+    eliminated = eliminate && factor();
+    if (eliminated) {
+      reduce();
+    } else {
+      full_objective();
+    }
     const double t_assembly = seconds_since(t1);
     const auto t2 = std::chrono::steady_clock::now();
-    auto& qp = *solver;
-    const bool warm = initialised && !failed;  // after a failure: from scratch
-    if (warm) {
-      qp.update(H, g, A, b, C, l, u);
-      qp.solve();
-    } else {
-      solve_cold();
-    }
-    if (!solved() && warm) solve_cold();  // the warm ALM's false infeasibility: retry once
-    failed = !solved();
+    auto& qp = eliminated ? *reduced : *solver;
+    const bool is_warm = warm == &qp;  // after a failure, or a change of form: from scratch
+    solve(qp, !is_warm);
+    if (!solved(qp) && is_warm) solve(qp, true);  // the warm ALM's false infeasibility: retry
+    failed = !solved(qp);
+    warm = failed ? nullptr : &qp;
     const double t_solve = seconds_since(t2);
     const auto& info = qp.results.info;
     const bool not_finite = failed && info.status == pq::QPSolverOutput::PROXQP_SOLVED;
@@ -508,10 +636,10 @@ struct Kernel {
     out[6] = t_solve;
     double* o = out + 7;
     Eigen::Map<VectorXd> x_out(o, nx), tau_out(o + nx, nj);
-    x_out = qp.results.x;
+    x_out = x;
     if (!failed) {
-      wrenches = qp.results.x.tail(12);  // the force task's shares of the next tick
-      tau_out.noalias() = C.topRows(nj) * qp.results.x;
+      wrenches = x.tail(12);  // the force task's shares of the next tick
+      tau_out.noalias() = C.topRows(nj) * x;
       tau_out += tau_bias;
     }
     o += nx + nj;
@@ -542,7 +670,7 @@ struct Kernel {
     const double dt = dt_it->second[0];
     const auto q_j = q.tail(nj);
     const auto v_j = v.tail(nj);
-    const auto a_j = solver->results.x.segment(6, nj);
+    const auto a_j = x.segment(6, nj);
     q_ref = q_j + dt * v_j + (0.5 * dt * dt) * a_j;
     v_ref = v_j + dt * a_j;
     tau_ref = tau + get("cmd_damping").cwiseProduct(v_j);
@@ -608,9 +736,10 @@ WBC_API int wbc_tick(void* kernel, const double* in, double* out, char* error, l
 }
 
 // The last assembled problem, C order: H (nx, nx), g, A (n_eq, nx), b, C (n_in, nx), l, u.
-WBC_API void wbc_problem(void* kernel, double* H, double* g, double* A, double* b, double* C, double* l,
-                 double* u) {
-  const Kernel& k = *static_cast<Kernel*>(kernel);
+WBC_API void wbc_problem(void* kernel, double* H, double* g, double* A, double* b, double* C,
+                         double* l, double* u) {
+  Kernel& k = *static_cast<Kernel*>(kernel);
+  k.full_objective();
   Eigen::Map<RowMatX>(H, k.nx, k.nx) = k.H;
   Eigen::Map<VectorXd>(g, k.nx) = k.g;
   Eigen::Map<RowMatX>(A, k.neq, k.nx) = k.A;
@@ -637,9 +766,14 @@ WBC_API void wbc_estimator_reset(void* kernel) { static_cast<Kernel*>(kernel)->e
 
 // Dual variables of the last solve: y (n_eq), z (n_in).
 WBC_API void wbc_multipliers(void* kernel, double* y, double* z) {
-  const Kernel& k = *static_cast<Kernel*>(kernel);
-  Eigen::Map<VectorXd>(y, k.neq) = k.solver->results.y;
-  Eigen::Map<VectorXd>(z, k.nin) = k.solver->results.z;
+  Kernel& k = *static_cast<Kernel*>(kernel);
+  if (k.eliminated) {
+    Eigen::Map<VectorXd>(z, k.nin) = k.reduced->results.z;
+    Eigen::Map<VectorXd>(y, k.neq) = k.equality_multipliers(k.reduced->results.z);
+  } else {
+    Eigen::Map<VectorXd>(y, k.neq) = k.solver->results.y;
+    Eigen::Map<VectorXd>(z, k.nin) = k.solver->results.z;
+  }
 }
 
 }  // extern "C"
