@@ -43,7 +43,9 @@ def run_variant(
     kernel times its Pinocchio call apart); assembly fills the QP's matrices (tasks, dynamics and
     contact rows); solve is proxsuite's update + warm-started solve; the rest is the App. A
     command. Pinocchio + assembly + solve is what TSID's `computeProblemData` + `solve` do
-    (TSID 1.10: 60 us median on this machine). The diagnostics and the estimate (`report`,
+    (TSID 1.10: 60 us median on this machine, timed in a loop of those two calls). In the
+    closed loop the simulator runs between ticks and leaves the caches cold; the replay runs the
+    recorded ticks back to back, as TSID's loop did. The diagnostics and the estimate (`report`,
     made after the command is out) are timed apart.
     """
     from walkman_locomotion.control.wbc_config import WbcConfig
@@ -129,22 +131,31 @@ def run_variant(
     # the same ticks again, back to back (no simulator in between: warm caches), `repeat` times:
     # the other processes of a loaded machine inflate some runs, the best one is the code's figure
     best: list[float] | None = None
+    best_kernel: list[float] = []
     for _ in range(repeat):
         replay = WholeBodyController(config)
         hot: list[float] = []
+        hot_kernel: list[float] = []  # Pinocchio + assembly + solve, in the compiled kernel
         for k, (r, ref) in enumerate(log):
             c0 = time.thread_time()
             replay.command(r, ref)  # type: ignore[arg-type]
             if k >= n_settle + warmup * 1000:
                 hot.append(time.thread_time() - c0)
+                solution = replay.last_solution
+                hot_kernel.append(
+                    solution.dynamics_time + solution.assembly_time + solution.solve_time
+                )
             replay.report()
         if best is None or np.median(hot) < np.median(best):
-            best = hot
+            best, best_kernel = hot, hot_kernel
     assert best is not None
     print(
         f"  tick replayed back to back (thread CPU, best of {repeat}) median / p99 [us]: "
         f"{stats(best)}"
     )
+    if any(parts["Pinocchio"]):  # TSID's 60 us came from such a loop (no simulator in between)
+        print(f"    of which Pinocchio + assembly + solve         median / p99 [us]: "
+              f"{stats(best_kernel)}")
     return problems
 
 

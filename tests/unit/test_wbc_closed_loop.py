@@ -354,7 +354,12 @@ def test_bad_input_and_qp_failure_give_safe_commands(monkeypatch: pytest.MonkeyP
 
 def test_a_reference_record_reused_across_ticks_gives_the_same_commands() -> None:
     """The controller skips re-checking a reference record it saw last tick (planners publish
-    slower than 1 kHz): the commands equal those for a fresh copy of the record every tick."""
+    slower than 1 kHz): the commands equal those for a fresh copy of the record every tick.
+
+    Equal to rounding, not bitwise: two proxsuite instances given the same calls differ in the
+    last bits (their results depend on where their workspaces sit in memory; two solvers of one
+    random QP differed by 4e-11 here), which warm starts carry on.
+    """
     sim = MujocoSimulator(SimConfig(variant="lower_body"))
     reused, fresh = WholeBodyController(WbcConfig()), WholeBodyController(WbcConfig())
     readings = sim.reset()
@@ -375,6 +380,6 @@ def test_a_reference_record_reused_across_ticks_gives_the_same_commands() -> Non
         a, diag, _ = reused.step(readings, ref)
         b, _, _ = fresh.step(readings, copy)
         assert diag.status == OK
-        np.testing.assert_array_equal(a.tau_ref, b.tau_ref)
-        np.testing.assert_array_equal(a.q_ref, b.q_ref)
+        np.testing.assert_allclose(a.tau_ref, b.tau_ref, rtol=0.0, atol=1e-9)  # [N m]
+        np.testing.assert_allclose(a.q_ref, b.q_ref, rtol=0.0, atol=1e-12)  # [rad]
         readings = sim.step(a)
