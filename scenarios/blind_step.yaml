@@ -51,7 +51,12 @@ nodes:
   wbc:
     early_touchdown: true
     # [-] the floor's mu is 1.0; [N] the stance on the platform kept loaded; [m] with the walking
-    # graph's 1 ms actuation delay the measured CoP left the sole by 1.03 mm with the 1 cm margin
+    # graph's 1 ms actuation delay the measured CoP left the sole by 1.03 mm with the 1 cm margin.
+    # It still fails cop_outside_sole, by 19 um: in the step-down's 2.5 kN touch-down (t = 10.0
+    # s) the QP puts the new foot's CoP at its front-inner bound and the sole rocks onto its toe
+    # for ~3 ms (1.02 mm out). Margins of 1.2 and 1.4 cm give the same; contact_damping 0 to 30
+    # moves it between 0.85 and 1.40 mm with no trend. The QP solved loosely (its full form at
+    # eps_abs 1e-6, before the null-space form) gave 0.89 mm; solved to convergence, 1.02.
     qp: {friction: 0.9, min_normal_force: 100.0, cop_margin: 0.012}
   footstep_planner:
     footsteps: &footsteps {half_foot_distance: 0.181, foot_rectangle: [-0.16, 0.16, -0.07, 0.09], max_step_forward: 0.5, late_touchdown_speed: 0.4}  # [m], [m/s]

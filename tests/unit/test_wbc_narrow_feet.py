@@ -2,7 +2,8 @@
 
 A 2 cm wide sole gives the ankle roll almost no moment to work with: with the default (tiny,
 uniform) joint-torque weight the QP uses ankle-roll torque anyway, each foot's lateral CoP
-chatters between the sole's edges and the robot falls within 3 s. With the thesis' high weight on
+chatters between the sole's edges and the robot falls within 5 s (within 3 s with the QP in its
+full form, before it was solved over the null space of its equalities). With the thesis' high weight on
 zero ankle-roll torque (`qp.torque_weight_joints`) it stands still, its CoP inside the soles.
 """
 
@@ -43,5 +44,5 @@ def test_high_ankle_roll_torque_weight_stands_on_narrow_feet() -> None:
     drop, failed, lateral = stand(tuned)
     assert drop < 0.01 and failed == 0
     assert lateral < 0.01  # measured and desired CoP agree across the 2 cm sole
-    drop, failed, _ = stand(WbcQpConfig(cop_margin=0.002))
+    drop, failed, _ = stand(WbcQpConfig(cop_margin=0.002), seconds=5.0)
     assert drop > 0.1 or failed > 0  # the default weights do not stand on these feet
