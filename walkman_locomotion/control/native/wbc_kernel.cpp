@@ -424,19 +424,34 @@ struct Kernel {
     return true;
   }
 
-  void reduce() {  // EqualityElimination.reduce
+  // EqualityElimination.reduce, skipping the blocks of T and C that are zero by construction:
+  // the motion tasks' rows (centroidal, orientation, feet) have no lambda columns, the posture
+  // rows are a scaled joint selection, the force rows have only lambda columns, the torque rows
+  // are the scaled torque rows of C; C's wrench rows have only lambda columns, its joint-limit
+  // rows select q_ddot of the joints.
+  void reduce() {
+    const int nz = nx - neq, n_motion = 6 + 3 + 12, posture_row = n_motion;
+    const int force_row = posture_row + nj, torque_row = force_row + 12;
+    const auto Z = Y.leftCols(nz);
+    C_z.topRows(nj).noalias() = C.topRows(nj) * Z;
+    C_z.middleRows(nj, 2 * kWrenchRows).noalias() =
+        C.block(nj, nv, 2 * kWrenchRows, 12) * Z.bottomRows(12);
+    if (n_limits) C_z.bottomRows(nj) = Z.middleRows(6, nj);
+    TZ.topRows(n_motion).noalias() = T.topLeftCorner(n_motion, nv) * Z.topRows(nv);
+    TZ.middleRows(posture_row, nj) = get("posture_sqrt_w").asDiagonal() * Z.middleRows(6, nj);
+    TZ.middleRows(force_row, 12).noalias() = T.block(force_row, nv, 12, 12) * Z.bottomRows(12);
+    TZ.middleRows(torque_row, nj) = get("torque_scale").asDiagonal() * C_z.topRows(nj);
     const VectorXd& reg = get("reg");
-    const auto Z = Y.leftCols(nx - neq);
-    TZ.noalias() = T * Z;
-    H_z.noalias() = TZ.transpose() * TZ;
-    RZ = reg.asDiagonal() * Z;
-    H_z.noalias() += Z.transpose() * RZ;
+    RZ = reg.cwiseSqrt().asDiagonal() * Z;
+    H_z.setZero();  // (T Z)^T (T Z) + (D Z)^T (D Z), eps D^2 = diag(reg): lower half, mirrored
+    H_z.selfadjointView<Eigen::Lower>().rankUpdate(TZ.transpose());
+    H_z.selfadjointView<Eigen::Lower>().rankUpdate(RZ.transpose());
+    H_z.triangularView<Eigen::StrictlyUpper>() = H_z.transpose();
     Tx0.noalias() = T * x0;
     Tx0 -= r;
     g_z.noalias() = TZ.transpose() * Tx0;
     Rx0 = reg.cwiseProduct(x0);
     g_z.noalias() += Z.transpose() * Rx0;
-    C_z.noalias() = C * Z;
     Cx0.noalias() = C * x0;
     l_z = l - Cx0;
     u_z = u - Cx0;
