@@ -3,7 +3,8 @@
 The Python `WbcQP` constructor stays the one place that turns the configuration into weights,
 gains, constant rows and bounds; this subclass hands those numbers to `wbc_kernel.cpp`, which then
 updates Pinocchio, assembles (Eq. 5.5-5.19, the tasks' rows in the same order and units), solves
-with proxsuite and returns [q_ddot, lambda] and tau in one call. Same results as `WbcQP` to the
+with proxsuite (over the equalities' null space, as `WbcQP`) and returns [q_ddot, lambda] and tau
+in one call. Same results as `WbcQP` to the
 solver's tolerance (tests/unit/test_native_wbc.py), about a quarter of its time (bench_wbc.py).
 """
 
