@@ -9,7 +9,7 @@ is linked, resolved from the copy `import pinocchio` loaded. Its name is a diges
 the compile command (without paths) and the wheels' and compiler's versions; it is kept in
 `$WALKMAN_NATIVE_DIR` (default `~/.cache/walkman/native`), so virtual environments with the same
 wheels share one build. `make venv` builds it (`python -m walkman_locomotion.control.native`,
-about 2 min); a missing library is built on first use (under a file lock), and where it cannot be
+about 3 min); a missing library is built on first use (under a file lock), and where it cannot be
 built `load` returns None and the controller runs the Python QP (it says so).
 """
 
@@ -40,6 +40,8 @@ _DEFINES = (  # what Pinocchio's CMake config gives its users (pinocchioTargets.
 )
 # Pinocchio's algorithms are instantiated here, not taken from libpinocchio: built with AVX, this
 # library's Eigen objects did not match the ones libpinocchio was built for (it crashed).
+# -O3: the QR and null-space products of the reduction (wbc_kernel.cpp) took ~2/3 of their -O2
+# time; the whole tick ~5 % less (bench_wbc.py, 2026-12-24)
 _FLAGS = ("-O3", "-std=c++17", "-shared", "-fPIC", "-fvisibility=hidden")
 _SIMD = ("-mavx2", "-mfma")  # when /proc/cpuinfo lists both
 _BOOST_SERIALIZATION = "libboost_serialization.so"

@@ -7,7 +7,8 @@
 // WbcQP._assemble and the tasks' fill do (same rows, same order, same units), solves it with
 // proxsuite dense (the same warm start, cold retry and iteration caps as WbcQP.solve) and returns
 // the solution. By default it solves over the equalities' null space (X = X_0 + Z z, the
-// twin of control/equality_elimination.py), the full problem where they lose rank. Plain C ABI for ctypes: no Python headers, no binding library.
+// twin of control/equality_elimination.py), the full problem where they lose rank. Plain C ABI
+// for ctypes: no Python headers, no binding library.
 //
 // It also runs the base-state estimator's tick (estimation/base_state.py: IMU orientation, leg
 // odometry, F/T contacts with hysteresis), `wbc_estimate`, in a kernel of its own.
