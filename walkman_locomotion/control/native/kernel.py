@@ -40,8 +40,8 @@ _DEFINES = (  # what Pinocchio's CMake config gives its users (pinocchioTargets.
 )
 # Pinocchio's algorithms are instantiated here, not taken from libpinocchio: built with AVX, this
 # library's Eigen objects did not match the ones libpinocchio was built for (it crashed).
-# -O3: the QR and null-space products of the reduction (wbc_kernel.cpp) took ~2/3 of their -O2
-# time; the whole tick ~5 % less (bench_wbc.py, 2026-12-24)
+# -O3: the reduction's plain-loop QR (wbc_kernel.cpp) ran in about half its -O2 time, and the
+# kernel's tick, replayed, took ~5 % less (2026-12-24)
 _FLAGS = ("-O3", "-std=c++17", "-shared", "-fPIC", "-fvisibility=hidden")
 _SIMD = ("-mavx2", "-mfma")  # when /proc/cpuinfo lists both
 _BOOST_SERIALIZATION = "libboost_serialization.so"
