@@ -128,18 +128,19 @@ def test_walking_scenario_passes(name: str, walking_runs, failing) -> None:
     assert summary["status"] == "ok", f"{name}: {summary.get('error')}\n{tail}"
     assert summary["fell"]["value"] is False, f"{name}: fell ({summary['fell']})"
     known = KNOWN_MISSES.get(name, ())
-    others = [line for line in failing(summary) if line.split()[0] not in known]
-    assert not others, f"{name}: failing criteria: {others}"
+    checked = [c for c in summary["criteria"] if c["metric"] not in known]
+    assert all(c["passed"] for c in checked), (
+        f"{name}: failing criteria: {failing({**summary, 'criteria': checked})}")
     assert code == (0 if summary["passed"] else 1)  # the CLI's verdict (1: a criterion failed)
 
 
-@pytest.mark.xfail(reason="KNOWN_MISSES: blind_step's CoP leaves the sole by 1.02 mm (1 mm)",
-                   strict=False)
+@pytest.mark.xfail(reason="a known miss (KNOWN_MISSES)", strict=False)
 @pytest.mark.parametrize("name,metric", [(n, m) for n, ms in KNOWN_MISSES.items() for m in ms])
 def test_known_missed_criterion(name: str, metric: str, walking_runs, failing) -> None:
     _, summary, _ = walking_runs(name)
-    missed = [line for line in failing(summary) if line.split()[0] == metric]
-    assert not missed, f"{name}: {missed}"
+    missed = [c for c in summary["criteria"] if c["metric"] == metric]
+    assert missed and all(c["passed"] for c in missed), (
+        f"{name}: {failing({**summary, 'criteria': missed})}")
 
 
 def test_walk_forward_travels_and_stops(walking_runs) -> None:

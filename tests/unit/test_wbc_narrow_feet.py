@@ -3,8 +3,9 @@
 A 2 cm wide sole gives the ankle roll almost no moment to work with: with the default (tiny,
 uniform) joint-torque weight the QP uses ankle-roll torque anyway, each foot's lateral CoP
 chatters between the sole's edges and the robot falls within 5 s (within 3 s with the QP in its
-full form, before it was solved over the null space of its equalities). With the thesis' high weight on
-zero ankle-roll torque (`qp.torque_weight_joints`) it stands still, its CoP inside the soles.
+full form, before it was solved over the null space of its equalities). With the thesis' high
+weight on zero ankle-roll torque (`qp.torque_weight_joints`) it stands still, its CoP inside the
+soles.
 """
 
 from __future__ import annotations

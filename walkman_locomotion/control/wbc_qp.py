@@ -363,17 +363,20 @@ class WbcQP:
             qp.solve()
         else:
             solve_from_scratch(qp, problem, _WARM)
-        x = elimination.solution(qp.results.x) if eliminated else np.array(qp.results.x)
-        info = qp.results.info
-        if (info.status != _SOLVED or not math.isfinite(x.sum())) and warm:
+
+        def outcome() -> tuple[np.ndarray, bool]:  # X (a new array) and whether the solve failed
+            x = elimination.solution(qp.results.x) if eliminated else np.array(qp.results.x)
+            return x, qp.results.info.status != _SOLVED or not math.isfinite(x.sum())
+
+        x, failed = outcome()
+        if failed and warm:
             # The warm-started ALM sometimes reports infeasibility on a feasible problem after a
             # violent state change: retry once from scratch before giving up (one solve a tick
             # while failing: the next tick starts from scratch).
             solve_from_scratch(qp, problem, _WARM)
-            x = elimination.solution(qp.results.x) if eliminated else np.array(qp.results.x)
-            info = qp.results.info
+            x, failed = outcome()
         t2 = time.perf_counter()
-        failed = info.status != _SOLVED or not math.isfinite(x.sum())
+        info = qp.results.info
         self._warm = None if failed else qp
         self._eliminated, self._x = eliminated, x
         if failed:
