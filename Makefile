@@ -6,7 +6,7 @@
 #      (non-editable, into the venv root: .venv/lib, .venv/share/walkman_msgs, site-packages);
 #   3. install this project editable with its test extra;
 #   4. touch .venv/.stamp;
-#   5. build the compiled WBC kernel unless built (walkman_locomotion/control/native, ~3 min once;
+#   5. build the compiled WBC kernel unless built (walkman_locomotion/control/wbc/native, ~3 min once;
 #      kept in ~/.cache/walkman/native, shared by venvs with the same wheels).
 # Steps 2-4 run again only when pyproject.toml, constraints.txt or the msg package files are newer
 # than the stamp; an existing working venv is updated in place, never deleted.
@@ -39,7 +39,7 @@ venv-unlocked:
 		rm -rf "$(VENV)"; \
 	fi
 	@$(MAKE) --no-print-directory "$(STAMP)"
-	@$(VENV_PY) -m walkman_locomotion.control.native
+	@$(VENV_PY) -m walkman_locomotion.control.wbc.native
 
 $(STAMP): pyproject.toml $(CONSTRAINTS) $(MSG_SRCS)
 	@test -x "$(VENV_PY)" || { echo "make venv: creating $(VENV) with $(PYTHON)"; $(PYTHON) -m venv "$(VENV)"; }

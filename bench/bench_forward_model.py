@@ -23,7 +23,7 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from machine import machine as _machine  # noqa: E402
 
-from walkman_locomotion.planning.forward_model import (
+from walkman_locomotion.planning.forward_model.touchdown_correction import (
     LATERAL_SEARCH,
     MULTIPLE_SHOOTING,
     ForwardModelPlanner,

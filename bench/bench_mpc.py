@@ -38,7 +38,7 @@ def machine() -> str:
 
 def record(pushes: list[tuple[float, np.ndarray]], duration: float) -> list[tuple]:
     """Closed-loop walk; returns the (state, t, schedule) of every MPC call."""
-    from walkman_locomotion.model.lipm import GRAVITY, integrate_lipm
+    from walkman_locomotion.planning.lipm.model import GRAVITY, integrate_lipm
     from walkman_locomotion.planning import FootPose, WalkingPatternConfig, WalkingPatternGenerator
     from walkman_locomotion.planning.support_polygon import halfplanes, polygon_violation
 
@@ -89,7 +89,7 @@ class QpmpcLipm:
     def __init__(self, cfg, eps: float = 1e-3) -> None:
         from qpmpc import MPCProblem
 
-        from walkman_locomotion.model.lipm import jerk_transition
+        from walkman_locomotion.planning.lipm.model import jerk_transition
 
         T, K = cfg.knot_period, cfg.com_height / cfg.gravity
         A, B = jerk_transition(T)
@@ -125,7 +125,7 @@ class QpmpcLipm:
 
     def update(self, state: np.ndarray, t: float, schedule) -> None:
         """Initial state, targets and (pitfall 2) the constraints of the knots' footholds."""
-        from walkman_locomotion.planning.mpc_qp import knot_polygons
+        from walkman_locomotion.planning.lipm.qp import knot_polygons
 
         cfg, N = self.cfg, self.N
         T = cfg.knot_period
@@ -242,7 +242,7 @@ def bench(name: str, problems: list[tuple], repeat: int) -> None:
                     q.update(state, t, schedule)
                     q.solve_reused(solver)
             if r == 0:  # same problem: the applied jerk and the ZMP on knots 1..N-1 agree
-                from walkman_locomotion.model.lipm import knot_states
+                from walkman_locomotion.planning.lipm.model import knot_states
 
                 X = knot_states(state, U, plan.period)
                 zmp = X[:, 0] - plan.zmp_gain[:, None] * X[:, 2]

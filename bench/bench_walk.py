@@ -36,11 +36,11 @@ sys.path.insert(0, str(ROOT))
 import machine  # noqa: E402
 from bench_stand import parse_logs  # noqa: E402
 
-from walkman_locomotion.control.wbc_config import WbcConfig  # noqa: E402
+from walkman_locomotion.control.wbc.config import WbcConfig  # noqa: E402
 from walkman_locomotion.orchestrator.progress import Console  # noqa: E402
 from walkman_locomotion.orchestrator.run import run_scenario  # noqa: E402
 from walkman_locomotion.scenario import load_scenario  # noqa: E402
-from walkman_locomotion.scenario.recording import RunRecording  # noqa: E402
+from walkman_locomotion.recording.run_reader import RunRecording  # noqa: E402
 
 
 def reference_lag(path: pathlib.Path, delay: float = 0.0) -> tuple[float, float, float, float]:

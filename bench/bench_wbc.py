@@ -48,8 +48,8 @@ def run_variant(
     recorded ticks back to back, as TSID's loop did. The diagnostics and the estimate (`report`,
     made after the command is out) are timed apart.
     """
-    from walkman_locomotion.control.wbc_config import WbcConfig
-    from walkman_locomotion.control.whole_body_controller import WholeBodyController
+    from walkman_locomotion.control.wbc.config import WbcConfig
+    from walkman_locomotion.control.wbc.controller import WholeBodyController
     from walkman_msgs_py.records import LocomotionReferenceRecord
     from walkman_sim_bridge.config import SimConfig
     from walkman_sim_bridge.simulator import MujocoSimulator

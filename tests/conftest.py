@@ -14,8 +14,8 @@ os.environ.setdefault("ROS_PYTHON_CHECK_FIELDS", "1")
 def pytest_sessionstart(session) -> None:  # noqa: ANN001
     """Start from a /dev/shm without dead processes' Fast DDS files (killed runs before this one
     left them; a writer meeting such a port stalled ~334 ms). Only here, before any participant
-    of the session exists (see walkman_locomotion/orchestrator/shm_cleanup.py)."""
-    from walkman_locomotion.orchestrator.shm_cleanup import remove_zombie_segments
+    of the session exists (see walkman_locomotion/tools/shm_cleanup.py)."""
+    from walkman_locomotion.tools.shm_cleanup import remove_zombie_segments
 
     remove_zombie_segments()
 
@@ -28,7 +28,7 @@ def pytest_runtest_teardown(item, nextitem):  # noqa: ANN001, ANN201
     """After each test (its fixtures gone), remove the zombies its killed nodes left, if no
     participant is alive then (module fixtures may keep one: then after a later test)."""
     yield
-    from walkman_locomotion.orchestrator.shm_cleanup import remove_zombie_segments
+    from walkman_locomotion.tools.shm_cleanup import remove_zombie_segments
 
     removed = remove_zombie_segments(only_when_idle=True)
     if removed:

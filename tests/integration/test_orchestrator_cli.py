@@ -11,7 +11,7 @@ import pytest
 from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
 
-from walkman_locomotion.orchestrator.recorder import McapRecorder
+from walkman_locomotion.recording.recorder import McapRecorder
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 

@@ -26,8 +26,8 @@ from walkman_locomotion.orchestrator.processes import (
     allocate_domain_id,
     node_environment,
 )
-from walkman_locomotion.orchestrator.recorder_node import READY, RecorderNode
-from walkman_locomotion.scenario.recording import RunRecording, is_complete, recover_mcap
+from walkman_locomotion.nodes.recorder_node import READY, RecorderNode
+from walkman_locomotion.recording.run_reader import RunRecording, is_complete, recover_mcap
 from walkman_msgs_py import topics
 from walkman_msgs_py.qos import make_publisher, qos_for
 from walkman_msgs_py.topics import message_class
@@ -124,7 +124,7 @@ def start_recorder(group: ProcessGroup, output: pathlib.Path, chunk_size: int = 
     argv = [
         sys.executable,
         "-m",
-        "walkman_locomotion.orchestrator.recorder_node",
+        "walkman_locomotion.nodes.recorder_node",
         "--ros-args",
         "-r",
         "__node:=recorder",

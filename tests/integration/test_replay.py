@@ -27,9 +27,9 @@ from typing import TYPE_CHECKING, TypeVar
 import numpy as np
 import pytest
 
-from walkman_locomotion.orchestrator import mcap_io
+from walkman_locomotion.recording import mcap_io
 from walkman_locomotion.orchestrator.processes import NodeProcess, NodeSpec, ProcessGroup
-from walkman_locomotion.orchestrator.replay import CPU_BOUND_NOTICE
+from walkman_locomotion.tools.replay import CPU_BOUND_NOTICE
 
 if TYPE_CHECKING:  # tests/cpu_window.py: on the path under pytest, not when run as a script
     from cpu_window import CpuShare
@@ -44,7 +44,7 @@ JOINTS = ["LHipLat", "LHipYaw", "LHipSag", "LKneeSag", "LAnkSag", "LAnkLat"]
 TYPES = {"/clock": "rosgraph_msgs/msg/Clock", "/joint_states": "sensor_msgs/msg/JointState",
          "/cmd_vel": "geometry_msgs/msg/Twist", "/robot_description": "std_msgs/msg/String"}
 STAMPED = {"/joint_states"}  # header stamps: logged at them (/clock: at its own time)
-REPLAY = [PY, "-m", "walkman_locomotion.orchestrator.replay"]
+REPLAY = [PY, "-m", "walkman_locomotion.tools.replay"]
 RECORDER_READY = "RECORDER READY"
 WALLREC_READY = "WALLREC READY"
 
@@ -133,7 +133,7 @@ def wallrec_main(argv: list[str]) -> int:
     from rclpy.qos import DurabilityPolicy, QoSProfile
     from rclpy.signals import SignalHandlerOptions
 
-    from walkman_locomotion.orchestrator.replay import qos_for_topic
+    from walkman_locomotion.tools.replay import qos_for_topic
     from walkman_msgs_py import schemas
     from walkman_msgs_py.topics import message_class
 
@@ -219,7 +219,7 @@ def wait_exit(node: NodeProcess, timeout: float) -> int:
 
 def recorder_spec(name: str, out: Path) -> NodeSpec:
     """The project's recorder node writing `out`."""
-    argv = [PY, "-m", "walkman_locomotion.orchestrator.recorder_node", "--ros-args",
+    argv = [PY, "-m", "walkman_locomotion.nodes.recorder_node", "--ros-args",
             "-r", f"__node:={name}", "-p", f"output:={out}"]
     return NodeSpec(name, argv, ready_line=RECORDER_READY, death_signal=signal.SIGTERM)
 
@@ -346,7 +346,7 @@ def check_timing(errors: np.ndarray, label: str, tolerance: float = 5e-3,
 
 
 def clock_value(raw: mcap_io.RawMessage) -> float:
-    from walkman_locomotion.orchestrator.replay import clock_ns
+    from walkman_locomotion.tools.replay import clock_ns
 
     return clock_ns(raw.data) * 1e-9
 

@@ -31,7 +31,7 @@ from test_replay import (  # noqa: F401 - group: the fixture (private ROS domain
     wallrec_spec,
 )
 
-from walkman_locomotion.orchestrator import mcap_io
+from walkman_locomotion.recording import mcap_io
 from walkman_locomotion.orchestrator.processes import NodeSpec
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow]

@@ -8,8 +8,8 @@ import pytest
 from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
 
-from walkman_locomotion.orchestrator.mcap_io import RawMessage
-from walkman_locomotion.orchestrator.replay import ReplayOptions, clock_ns, schedule
+from walkman_locomotion.recording.mcap_io import RawMessage
+from walkman_locomotion.tools.replay import ReplayOptions, clock_ns, schedule
 from walkman_msgs_py.time import seconds_to_stamp
 
 

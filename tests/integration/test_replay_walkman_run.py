@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from walkman_locomotion.orchestrator import mcap_io
+from walkman_locomotion.recording import mcap_io
 from walkman_locomotion.orchestrator.processes import NodeSpec
 
 from test_replay import (  # noqa: F401 - loopback_group: the fixture (private ROS domain, UDP)

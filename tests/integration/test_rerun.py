@@ -29,7 +29,8 @@ from test_replay import (
     wait_exit,
 )
 
-from walkman_locomotion.orchestrator import mcap_io, rerun
+from walkman_locomotion.recording import mcap_io
+from walkman_locomotion.tools import rerun
 from walkman_locomotion.orchestrator.processes import NodeSpec, ProcessGroup
 
 OUTPUT = "/scaled_joint_states"

@@ -20,7 +20,8 @@ import pytest
 import yaml
 
 from walkman_locomotion.control.standing_controller import StandingConfig
-from walkman_locomotion.orchestrator import mcap_io, rerun
+from walkman_locomotion.recording import mcap_io
+from walkman_locomotion.tools import rerun
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow]
 

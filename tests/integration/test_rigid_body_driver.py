@@ -273,7 +273,7 @@ def test_stand_scenario_on_the_rigid_body_driver(tmp_path: Path) -> None:
     its report renders."""
     pytest.importorskip("walkman_msgs.msg")
     from walkman_locomotion.orchestrator.run import run_scenario
-    from walkman_locomotion.report.report import write_report
+    from walkman_locomotion.tools.report.report import write_report
     from walkman_locomotion.scenario.loader import load_scenario
 
     scenario = load_scenario(ROOT / "scenarios" / "stand_rigid_body.yaml")

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from rosbags.highlevel import AnyReader
 
-from walkman_locomotion.report import plots
+from walkman_locomotion.tools.report import plots
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow]
 

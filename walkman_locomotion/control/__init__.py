@@ -1,10 +1,20 @@
-"""Low-level control (thesis ch. 5): whole-body torque QP (§5.3) and App. A joint command."""
+"""Low-level control (thesis ch. 5).
 
-from walkman_locomotion.control.joint_command import JointCommandIntegrator
-from walkman_locomotion.control.tasks import WbcTargets
-from walkman_locomotion.control.wbc_config import JointCommandConfig, WbcConfig, WbcQpConfig
-from walkman_locomotion.control.wbc_qp import WbcQP, WbcSolution
-from walkman_locomotion.control.whole_body_controller import WholeBodyController
+- `wbc/`: the whole-body torque QP (§5.3, eq. 5.5-5.19) and App. A's joint command.
+- `position/`: position-controlled joints: CoM stabilizer (5.1), Cartesian impedance (5.2).
+- `standing_controller`: joint PD around the initial posture plus gravity (the simplest loop).
+"""
+
+from walkman_locomotion.control.wbc import (
+    JointCommandConfig,
+    JointCommandIntegrator,
+    WbcConfig,
+    WbcQP,
+    WbcQpConfig,
+    WbcSolution,
+    WbcTargets,
+    WholeBodyController,
+)
 
 __all__ = [
     "JointCommandConfig",

@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 from rclpy.clock import Clock, ClockType
 
-from walkman_locomotion.orchestrator.journal import JournalWriter
+from walkman_locomotion.recording.journal import JournalWriter
 from walkman_msgs_py import cdr, topics
 from walkman_msgs_py import conversions as cv
 from walkman_msgs_py.errors import ContractError

@@ -30,9 +30,9 @@ from rclpy.node import Node
 from walkman_locomotion.exceptions import ConfigError, WalkmanError
 from walkman_locomotion.nodes.common import TickStats
 from walkman_locomotion.nodes.events_executor import run_node_events
-from walkman_locomotion.orchestrator.recorder import cdr_stamp_ns
-from walkman_locomotion.planning.contact_schedule import FootPose
-from walkman_locomotion.planning.footstep_sequencer import (
+from walkman_locomotion.recording.recorder import cdr_stamp_ns
+from walkman_locomotion.planning.footsteps.contact_schedule import FootPose
+from walkman_locomotion.planning.footsteps.sequencer import (
     FootstepSequencer,
     FootstepSequencerConfig,
     SequencerUpdate,

@@ -16,7 +16,7 @@ from rclpy.node import Node
 
 from walkman_locomotion.exceptions import ConfigError, WalkmanError
 from walkman_locomotion.nodes.common import TickStats, run_node
-from walkman_locomotion.planning.forward_model import ForwardModelConfig, ForwardModelReplanner
+from walkman_locomotion.planning.forward_model.touchdown_correction import ForwardModelConfig, ForwardModelReplanner
 from walkman_msgs_py import conversions as cv
 from walkman_msgs_py import topics
 from walkman_msgs_py.params import declare_config

@@ -23,7 +23,7 @@ from rclpy.node import Node
 from walkman_locomotion.exceptions import ConfigError, WalkmanError
 from walkman_locomotion.nodes.common import TickStats
 from walkman_locomotion.nodes.events_executor import run_node_events
-from walkman_locomotion.planning.footsteps import Footstep
+from walkman_locomotion.planning.footsteps.velocity import Footstep
 from walkman_locomotion.planning.plan_messages import footstep_from_record, soles_from_estimate
 from walkman_locomotion.planning.walking_pattern import WalkingPatternConfig as PatternConfig
 from walkman_locomotion.planning.walking_pattern import WalkingPatternGenerator

@@ -25,8 +25,8 @@ from typing import Any
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
-from walkman_locomotion.control.wbc_config import WbcConfig
-from walkman_locomotion.control.whole_body_controller import WholeBodyController
+from walkman_locomotion.control.wbc.config import WbcConfig
+from walkman_locomotion.control.wbc.controller import WholeBodyController
 from walkman_locomotion.exceptions import ConfigError
 from walkman_locomotion.nodes.common import CommandWriter, TickStats, run_node, subscribe_sensors
 from walkman_msgs_py import topics

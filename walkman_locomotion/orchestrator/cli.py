@@ -24,11 +24,11 @@ from walkman_locomotion.exceptions import ScenarioError
 # rest of the command line untouched. Register later commands (rerun, plot...) here.
 DELEGATES: dict[str, tuple[str, str]] = {
     "description": ("walkman_description.cli", "export the URDF / MJCF of a variant"),
-    "replay": ("walkman_locomotion.orchestrator.replay", "replay a recorded run.mcap on ROS 2"),
-    "rerun": ("walkman_locomotion.orchestrator.rerun", "re-run the controllers on a recorded run"),
-    "plot": ("walkman_locomotion.report.plots", "plot a recorded run (PNG figures)"),
-    "report": ("walkman_locomotion.report.report", "write report.md for a run directory"),
-    "shm-clean": ("walkman_locomotion.orchestrator.shm_cleanup",
+    "replay": ("walkman_locomotion.tools.replay", "replay a recorded run.mcap on ROS 2"),
+    "rerun": ("walkman_locomotion.tools.rerun", "re-run the controllers on a recorded run"),
+    "plot": ("walkman_locomotion.tools.report.plots", "plot a recorded run (PNG figures)"),
+    "report": ("walkman_locomotion.tools.report.report", "write report.md for a run directory"),
+    "shm-clean": ("walkman_locomotion.tools.shm_cleanup",
                   "remove killed processes' Fast DDS shared-memory files (nothing ROS running)"),
 }
 
@@ -58,7 +58,7 @@ def _run(args: argparse.Namespace) -> int:
     )
     print(format_summary(summary))
     if not args.no_report and (out / "run.mcap").exists():
-        from walkman_locomotion.report.report import write_report
+        from walkman_locomotion.tools.report.report import write_report
 
         try:
             report = write_report(out, snapshots=args.snapshots)

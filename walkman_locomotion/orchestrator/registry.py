@@ -13,7 +13,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
-from walkman_locomotion.orchestrator.journal import journal_file
+from walkman_locomotion.recording.journal import journal_file
 from walkman_locomotion.scenario.schema import BoxTerrain, Scenario, SlopeTerrain
 
 
@@ -69,14 +69,14 @@ NODE_MODULES: dict[str, NodeEntry] = {
     "wbc": NodeEntry(
         "walkman_locomotion.nodes.wbc_node", ready_line=NODE_READY, use_sim_time=False,
         journaled=("/joint_command", "/estimated_state", "/wbc/diagnostics"),
-        config="walkman_locomotion.control.wbc_config:WbcConfig,"
+        config="walkman_locomotion.control.wbc.config:WbcConfig,"
         "walkman_locomotion.nodes.wbc_node:WbcNodeConfig",
     ),
     "footstep_planner": NodeEntry(
         "walkman_locomotion.nodes.footstep_planner_node", ready_line=NODE_READY,
         use_sim_time=False,
         config="walkman_locomotion.nodes.footstep_planner_node:FootstepPlannerNodeConfig,"
-        "walkman_locomotion.planning.footstep_sequencer:FootstepSequencerConfig",
+        "walkman_locomotion.planning.footsteps.sequencer:FootstepSequencerConfig",
     ),
     "mpc_planner": NodeEntry(
         "walkman_locomotion.nodes.mpc_planner_node", ready_line=NODE_READY, use_sim_time=False,
@@ -95,10 +95,10 @@ NODE_MODULES: dict[str, NodeEntry] = {
         config="walkman_locomotion.nodes.scenario_node:ScenarioNodeConfig",
     ),
     RECORDER: NodeEntry(  # logs at stamps, reading /clock itself (raw): no second /clock reader
-        "walkman_locomotion.orchestrator.recorder_node",
+        "walkman_locomotion.nodes.recorder_node",
         use_sim_time=False,
         always=True,
-        config="walkman_locomotion.orchestrator.recorder:RecorderConfig",
+        config="walkman_locomotion.recording.recorder:RecorderConfig",
         stop_timeouts=(15.0, 5.0),
     ),
 }

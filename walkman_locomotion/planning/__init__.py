@@ -4,30 +4,30 @@ Pure algorithms (numpy, proxsuite), no rclpy. Chapter 2 and 4 planners live in t
 (`foot_placement_regression`, `forward_model*`) and are imported from there.
 """
 
-from walkman_locomotion.planning.contact_schedule import (
+from walkman_locomotion.planning.footsteps.contact_schedule import (
     ContactPhase,
     ContactSchedule,
     FootPose,
     Support,
 )
-from walkman_locomotion.planning.footstep_mpc import FootstepMpc, FootstepMpcConfig
-from walkman_locomotion.planning.footsteps import (
+from walkman_locomotion.planning.lipm.footstep_mpc import FootstepMpc, FootstepMpcConfig
+from walkman_locomotion.planning.footsteps.velocity import (
     Footstep,
     FootstepConfig,
     FootstepGenerator,
     validate_footsteps,
 )
-from walkman_locomotion.planning.height_profile import StepHeightProfile
-from walkman_locomotion.planning.lipm_mpc import LipmMpc, LipmMpcConfig
+from walkman_locomotion.planning.lipm.height_profile import StepHeightProfile
+from walkman_locomotion.planning.lipm.mpc import LipmMpc, LipmMpcConfig
 from walkman_locomotion.planning.locomotion_target import FootstepEvent, LocomotionTarget
-from walkman_locomotion.planning.mpc_qp import HeightProfile, MpcPlan
-from walkman_locomotion.planning.replanning import (
+from walkman_locomotion.planning.lipm.qp import HeightProfile, MpcPlan
+from walkman_locomotion.planning.lipm.replanning import (
     CoMReference,
     Replanner,
     ReplanningConfig,
     Strategy,
 )
-from walkman_locomotion.planning.swing_trajectory import FootTrajectoryPoint, SwingTrajectory
+from walkman_locomotion.planning.footsteps.swing import FootTrajectoryPoint, SwingTrajectory
 from walkman_locomotion.planning.walking_pattern import (
     WalkingPatternConfig,
     WalkingPatternGenerator,

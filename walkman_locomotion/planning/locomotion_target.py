@@ -6,9 +6,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from walkman_locomotion.planning.contact_schedule import FootPose, Support
-from walkman_locomotion.planning.replanning import CoMReference
-from walkman_locomotion.planning.swing_trajectory import FootTrajectoryPoint
+from walkman_locomotion.planning.footsteps.contact_schedule import FootPose, Support
+from walkman_locomotion.planning.lipm.replanning import CoMReference
+from walkman_locomotion.planning.footsteps.swing import FootTrajectoryPoint
 from walkman_msgs_py.records import FootTarget, LocomotionReferenceRecord, Pose
 
 

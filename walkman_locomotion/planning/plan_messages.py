@@ -21,8 +21,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from walkman_locomotion.planning.contact_schedule import FootPose
-from walkman_locomotion.planning.footsteps import Footstep, FootstepConfig
+from walkman_locomotion.planning.footsteps.contact_schedule import FootPose
+from walkman_locomotion.planning.footsteps.velocity import Footstep, FootstepConfig
 from walkman_locomotion.planning.support_polygon import rotation_2d
 from walkman_msgs_py import frames
 from walkman_msgs_py.errors import ContractError

@@ -17,20 +17,20 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from walkman_locomotion.exceptions import ConfigError
-from walkman_locomotion.planning.contact_schedule import ContactSchedule, FootPose
-from walkman_locomotion.planning.footstep_mpc import FootstepMpc, FootstepMpcConfig
-from walkman_locomotion.planning.footsteps import (
+from walkman_locomotion.planning.footsteps.contact_schedule import ContactSchedule, FootPose
+from walkman_locomotion.planning.lipm.footstep_mpc import FootstepMpc, FootstepMpcConfig
+from walkman_locomotion.planning.footsteps.velocity import (
     Footstep,
     FootstepConfig,
     FootstepGenerator,
     validate_footsteps,
 )
-from walkman_locomotion.planning.height_profile import StepHeightProfile
-from walkman_locomotion.planning.lipm_mpc import LipmMpc, LipmMpcConfig, MpcPlan
+from walkman_locomotion.planning.lipm.height_profile import StepHeightProfile
+from walkman_locomotion.planning.lipm.mpc import LipmMpc, LipmMpcConfig, MpcPlan
 from walkman_locomotion.planning.locomotion_target import FootstepEvent, LocomotionTarget
-from walkman_locomotion.planning.replanning import Replanner, ReplanningConfig
+from walkman_locomotion.planning.lipm.replanning import Replanner, ReplanningConfig
 from walkman_locomotion.planning.support_polygon import rotation_2d
-from walkman_locomotion.planning.swing_trajectory import FootTrajectoryPoint, SwingTrajectory
+from walkman_locomotion.planning.footsteps.swing import FootTrajectoryPoint, SwingTrajectory
 from walkman_msgs_py.records import COMPLETED, LEFT, RIGHT, STARTED
 
 

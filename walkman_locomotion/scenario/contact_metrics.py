@@ -18,7 +18,7 @@ import pinocchio as pin
 
 import walkman_description as wd
 from walkman_locomotion.scenario.criteria import GROUND_TRUTH, MetricError, _require, metric
-from walkman_locomotion.scenario.recording import RunRecording
+from walkman_locomotion.recording.run_reader import RunRecording
 from walkman_locomotion.scenario.schema import Scenario
 
 FT_TOPICS = ("/l_foot_ft", "/r_foot_ft")

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from walkman_locomotion.exceptions import WalkmanError
-from walkman_locomotion.scenario.recording import RunRecording
+from walkman_locomotion.recording.run_reader import RunRecording
 from walkman_locomotion.scenario.schema import Criterion, Scenario
 
 GROUND_TRUTH = "/ground_truth/odom"

@@ -15,7 +15,7 @@ import numpy as np
 import pinocchio as pin
 
 from walkman_locomotion.scenario.criteria import GROUND_TRUTH, MetricError, _require, metric
-from walkman_locomotion.scenario.recording import RunRecording
+from walkman_locomotion.recording.run_reader import RunRecording
 from walkman_locomotion.scenario.schema import Scenario
 
 ESTIMATE = "/estimated_state"

@@ -21,7 +21,7 @@ import walkman_description as wd
 from walkman_locomotion.planning.support_polygon import convex_hull, foot_vertices, halfplanes
 from walkman_locomotion.scenario.contact_metrics import FT_TOPICS, SIDES, SOLES, _foot_size, _model
 from walkman_locomotion.scenario.criteria import GROUND_TRUTH, MetricError, _require, metric
-from walkman_locomotion.scenario.recording import RunRecording
+from walkman_locomotion.recording.run_reader import RunRecording
 from walkman_locomotion.scenario.schema import Scenario
 
 STATUS_CODES = {"started": 0, "completed": 1, "rejected": 2}  # walkman_msgs/FootstepStatus

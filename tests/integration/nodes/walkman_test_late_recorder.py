@@ -8,7 +8,7 @@ machine: the first 313 to 930 commands of a run were missing from the recording)
 import sys
 import time
 
-from walkman_locomotion.orchestrator import recorder_node as rn
+from walkman_locomotion.nodes import recorder_node as rn
 
 LATE_S = 0.5  # [s] wall
 LATE_TOPICS = {"/joint_command"}
