@@ -40,22 +40,35 @@ def run_side(role: str, reliable_reader: bool, ticks: int) -> None:
     sensors = topics.JOINT_STATES  # the contract's profiles, as the graph uses them
     writer = publisher_qos_for(sensors)
     reader = qos_for(sensors) if reliable_reader else reader_qos_for(sensors)
-    answer_writer, answer_reader = publisher_qos_for(topics.JOINT_COMMAND), qos_for(
-        topics.JOINT_COMMAND)
-    state = JointState(name=[f"joint_{i}" for i in range(12)], position=[0.1] * 12,
-                       velocity=[0.0] * 12, effort=[0.0] * 12)
+    answer_writer, answer_reader = (
+        publisher_qos_for(topics.JOINT_COMMAND),
+        qos_for(topics.JOINT_COMMAND),
+    )
+    state = JointState(
+        name=[f"joint_{i}" for i in range(12)],
+        position=[0.1] * 12,
+        velocity=[0.0] * 12,
+        effort=[0.0] * 12,
+    )
     payload = serialize_message(state)
     count = [0]
     executor = EventsExecutor()
     executor.add_node(node)
     if role == "driver":
-        pubs = [node.create_publisher(JointState, f"/bench_dds/s{i}", writer)
-                for i in range(N_TOPICS)]
-        node.create_subscription(JointState, "/bench_dds/answer",
-                                 lambda _: count.__setitem__(0, count[0] + 1), answer_reader,
-                                 raw=True)
-        while (any(p.get_subscription_count() == 0 for p in pubs)
-               or node.count_publishers("/bench_dds/answer") == 0):
+        pubs = [
+            node.create_publisher(JointState, f"/bench_dds/s{i}", writer) for i in range(N_TOPICS)
+        ]
+        node.create_subscription(
+            JointState,
+            "/bench_dds/answer",
+            lambda _: count.__setitem__(0, count[0] + 1),
+            answer_reader,
+            raw=True,
+        )
+        while (
+            any(p.get_subscription_count() == 0 for p in pubs)
+            or node.count_publishers("/bench_dds/answer") == 0
+        ):
             executor.spin_once(timeout_sec=0.01)
         time.sleep(0.5)
         cpu, wall = time.process_time(), time.monotonic()
@@ -91,24 +104,38 @@ def run_side(role: str, reliable_reader: bool, ticks: int) -> None:
 
 def measure(reliable_reader: bool, ticks: int) -> str:
     """Both processes on a private domain; their RESULT lines joined."""
-    env = {**os.environ, "ROS_DOMAIN_ID": str(200 + os.getpid() % 30),
-           "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
-    argv = [sys.executable, __file__, "--ticks", str(ticks),
-            "--reader", "reliable" if reliable_reader else "best_effort", "--role"]
+    env = {
+        **os.environ,
+        "ROS_DOMAIN_ID": str(200 + os.getpid() % 30),
+        "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
+    }
+    argv = [
+        sys.executable,
+        __file__,
+        "--ticks",
+        str(ticks),
+        "--reader",
+        "reliable" if reliable_reader else "best_effort",
+        "--role",
+    ]
     controller = subprocess.Popen([*argv, "controller"], env=env, stdout=subprocess.PIPE, text=True)
-    driver = subprocess.run([*argv, "driver"], env=env, stdout=subprocess.PIPE, text=True,
-                            check=True)
+    driver = subprocess.run(
+        [*argv, "driver"], env=env, stdout=subprocess.PIPE, text=True, check=True
+    )
     answer = controller.communicate(timeout=60)[0]
     d = dict(kv.split("=") for kv in driver.stdout.split("RESULT")[-1].split())
     c = dict(kv.split("=") for kv in answer.split("RESULT")[-1].split())
-    return (f"tick {d['wall_us']:>4} us wall, driver CPU {d['cpu_us']:>4} us, "
-            f"controller CPU {c['cpu_us']:>4} us")
+    return (
+        f"tick {d['wall_us']:>4} us wall, driver CPU {d['cpu_us']:>4} us, "
+        f"controller CPU {c['cpu_us']:>4} us"
+    )
 
 
 def main() -> int:
     """Run the benchmark (or, with --role, one of its processes)."""
     parser = argparse.ArgumentParser(
-        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument("--ticks", type=int, default=5000)
     parser.add_argument("--repeat", type=int, default=2)
     parser.add_argument("--role", choices=("driver", "controller"))
@@ -118,8 +145,9 @@ def main() -> int:
         run_side(args.role, args.reader == "reliable", args.ticks)
         return 0
     print(f"load average (1, 5, 15 min) {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
-    print(f"{N_TOPICS} JointState samples + 1 answer per tick, {args.ticks} ticks, "
-          "reliable writers")
+    print(
+        f"{N_TOPICS} JointState samples + 1 answer per tick, {args.ticks} ticks, reliable writers"
+    )
     for _ in range(args.repeat):
         for reliable in (True, False):
             label = "reliable readers   " if reliable else "best-effort readers"

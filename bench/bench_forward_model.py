@@ -11,13 +11,11 @@ from __future__ import annotations
 
 import argparse
 import os
-import platform
 import sys
 import time
 from collections.abc import Callable
 from dataclasses import replace
 
-import casadi as ca
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -50,17 +48,20 @@ def bench(name: str, query: Callable[[int], object], n: int) -> None:
         cpu.append(time.process_time() - c0)
         iterations.append(getattr(plan, "iterations", 0))
     w, c = np.array(wall) * 1e3, np.array(cpu) * 1e3
-    print(f"{name:<34} n={n:<5d} wall median {np.median(w):7.3f} ms  "
-          f"p99 {np.percentile(w, 99):7.3f} ms"
-          f" | cpu median {np.median(c):7.3f} ms  p99 {np.percentile(c, 99):7.3f} ms"
-          f" | iterations mean {np.mean(iterations):.2f}")
+    print(
+        f"{name:<34} n={n:<5d} wall median {np.median(w):7.3f} ms  "
+        f"p99 {np.percentile(w, 99):7.3f} ms"
+        f" | cpu median {np.median(c):7.3f} ms  p99 {np.percentile(c, 99):7.3f} ms"
+        f" | iterations mean {np.mean(iterations):.2f}"
+    )
 
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("-n", "--queries", type=int, default=500, help="queries per planner")
-    parser.add_argument("--shooting", type=int, default=20,
-                        help="queries of the multiple-shooting NLP (0: skip)")
+    parser.add_argument(
+        "--shooting", type=int, default=20, help="queries of the multiple-shooting NLP (0: skip)"
+    )
     args = parser.parse_args(argv)
     print(machine())
     rng = np.random.default_rng(0)
@@ -72,7 +73,8 @@ def main(argv: list[str] | None = None) -> None:
     des_s, des_l = lipm_sagittal_rate(0.3, 0.4, 0.866), lipm_lateral_rate(0.362, 0.4, 0.9)
     n = max(args.queries, 1)
     x_sag = np.array([-0.17, 0.866, 0.0, 0.17, 0.95, 0.0, 0.0, -0.5]) + rng.normal(
-        0.0, [0.03, 0.005, 0.02, 0.03, 0.2, 0.02, 0.1, 0.3], (n, 8))
+        0.0, [0.03, 0.005, 0.02, 0.03, 0.2, 0.02, 0.1, 0.3], (n, 8)
+    )
     x_lat = np.array([0.0, 0.3]) + rng.normal(0.0, [0.03, 0.2], (n, 2))
     t_rem = rng.uniform(0.1, 0.4, n)
 
@@ -91,10 +93,16 @@ def main(argv: list[str] | None = None) -> None:
         lat_ms = ForwardModelPlanner(replace(LATERAL_SEARCH, method=shooting), lateral_model)
         print(f"build: both shooting NLPs {time.perf_counter() - t0:.2f} s (ipopt)")
         m = args.shooting
-        bench("sagittal, multiple shooting",
-              lambda i: sag_ms.plan(x_sag[i], -0.17, 0.0, t_rem[i], 0.4, des_s), m)
-        bench("lateral, multiple shooting",
-              lambda i: lat_ms.plan(x_lat[i], -1.0, 0.0, t_rem[i], 0.4, des_l), m)
+        bench(
+            "sagittal, multiple shooting",
+            lambda i: sag_ms.plan(x_sag[i], -0.17, 0.0, t_rem[i], 0.4, des_s),
+            m,
+        )
+        bench(
+            "lateral, multiple shooting",
+            lambda i: lat_ms.plan(x_lat[i], -1.0, 0.0, t_rem[i], 0.4, des_l),
+            m,
+        )
 
 
 if __name__ == "__main__":

@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import platform
 import sys
 import time
 from dataclasses import replace
@@ -38,8 +37,8 @@ def machine() -> str:
 
 def record(pushes: list[tuple[float, np.ndarray]], duration: float) -> list[tuple]:
     """Closed-loop walk; returns the (state, t, schedule) of every MPC call."""
-    from walkman_locomotion.planning.lipm.model import GRAVITY, integrate_lipm
     from walkman_locomotion.planning import FootPose, WalkingPatternConfig, WalkingPatternGenerator
+    from walkman_locomotion.planning.lipm.model import GRAVITY, integrate_lipm
     from walkman_locomotion.planning.support_polygon import halfplanes, polygon_violation
 
     cfg = WalkingPatternConfig()

@@ -33,8 +33,9 @@ from walkman_locomotion.scenario import load_scenario  # noqa: E402
 from walkman_locomotion.scenario.schema import Scenario  # noqa: E402
 
 
-def variant(scenario: Scenario, period_ms: float, footstep_weight: float | None,
-            push: float = 1.0) -> Scenario:
+def variant(
+    scenario: Scenario, period_ms: float, footstep_weight: float | None, push: float = 1.0
+) -> Scenario:
     """`scenario` with the reference period [ms] of its wbc and mpc_planner, the footstep δ and
     its disturbances' wrenches times `push` (a node the scenario does not run is not added)."""
     nodes = copy.deepcopy(scenario.nodes)
@@ -45,8 +46,9 @@ def variant(scenario: Scenario, period_ms: float, footstep_weight: float | None,
         walking = nodes["mpc_planner"].setdefault("walking", {})
         walking.setdefault("footstep_mpc", {})["footstep_weight"] = footstep_weight
     pushes = tuple(
-        dataclasses.replace(d, force=tuple(push * f for f in d.force),
-                            torque=tuple(push * m for m in d.torque))
+        dataclasses.replace(
+            d, force=tuple(push * f for f in d.force), torque=tuple(push * m for m in d.torque)
+        )
         for d in scenario.disturbances
     )
     return dataclasses.replace(scenario, nodes=nodes, disturbances=pushes)
@@ -75,20 +77,37 @@ def main() -> int:
     parser.add_argument(
         "--scenario", type=pathlib.Path, default=ROOT / "scenarios" / "walk_push.yaml"
     )
-    parser.add_argument("--periods", type=float, nargs="+", default=[1.0, 2.0, 4.0, 5.0],
-                        help="reference periods [ms]")
-    parser.add_argument("--weights", type=float, nargs="+", default=None,
-                        help="footstep weights δ [1/m^2] (default: the scenario's)")
-    parser.add_argument("--push", type=float, nargs="+", default=[1.0],
-                        help="factors on the disturbances' forces (default 1: the scenario's)")
+    parser.add_argument(
+        "--periods",
+        type=float,
+        nargs="+",
+        default=[1.0, 2.0, 4.0, 5.0],
+        help="reference periods [ms]",
+    )
+    parser.add_argument(
+        "--weights",
+        type=float,
+        nargs="+",
+        default=None,
+        help="footstep weights δ [1/m^2] (default: the scenario's)",
+    )
+    parser.add_argument(
+        "--push",
+        type=float,
+        nargs="+",
+        default=[1.0],
+        help="factors on the disturbances' forces (default 1: the scenario's)",
+    )
     args = parser.parse_args()
     scenario = load_scenario(args.scenario)
     passed = total = 0
     with tempfile.TemporaryDirectory(prefix="walkman-bench-push-") as tmp:
         grid = [(w, p, f) for f in args.push for w in args.weights or [None] for p in args.periods]
         for weight, period, push in grid:
-            label = (f"δ {'scenario' if weight is None else f'{weight:g}':>8}, {period:g} ms, "
-                     f"pushes x{push:g}")
+            label = (
+                f"δ {'scenario' if weight is None else f'{weight:g}':>8}, {period:g} ms, "
+                f"pushes x{push:g}"
+            )
             out = pathlib.Path(tmp) / f"w{weight}_p{period}_f{push}"
             cell = one_run(variant(scenario, period, weight, push), out)
             passed, total = passed + cell.startswith("pass"), total + 1

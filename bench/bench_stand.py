@@ -23,6 +23,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from machine import machine  # noqa: E402
+
 from walkman_locomotion.orchestrator.progress import TICKSTATS, Console  # noqa: E402
 from walkman_locomotion.orchestrator.registry import NODE_MODULES, RECORDER  # noqa: E402
 from walkman_locomotion.orchestrator.run import run_scenario  # noqa: E402
@@ -80,8 +81,10 @@ def bench(scenario_path: pathlib.Path, out: pathlib.Path, with_recorder: bool) -
     n_ticks = max((n for _, _, _, n in ticks), default=1)
     for node, median, p99, n in ticks:
         per_tick = cpu.get(f"{node}/tick", float("nan"))
-        print(f"   {node:<22} tick median {median:8.1f} us   p99 {p99:8.1f} us   n {n}   "
-              f"process CPU {per_tick:7.1f} us/tick")
+        print(
+            f"   {node:<22} tick median {median:8.1f} us   p99 {p99:8.1f} us   n {n}   "
+            f"process CPU {per_tick:7.1f} us/tick"
+        )
     for node, seconds in sorted(cpu.items()):
         if "/" not in node and f"{node}/tick" not in cpu:
             print(f"   {node:<22} process CPU {1e6 * seconds / n_ticks:7.1f} us/tick (no ticks)")

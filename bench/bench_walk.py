@@ -39,8 +39,8 @@ from bench_stand import parse_logs  # noqa: E402
 from walkman_locomotion.control.wbc.config import WbcConfig  # noqa: E402
 from walkman_locomotion.orchestrator.progress import Console  # noqa: E402
 from walkman_locomotion.orchestrator.run import run_scenario  # noqa: E402
-from walkman_locomotion.scenario import load_scenario  # noqa: E402
 from walkman_locomotion.recording.run_reader import RunRecording  # noqa: E402
+from walkman_locomotion.scenario import load_scenario  # noqa: E402
 
 
 def reference_lag(path: pathlib.Path, delay: float = 0.0) -> tuple[float, float, float, float]:
@@ -53,8 +53,10 @@ def reference_lag(path: pathlib.Path, delay: float = 0.0) -> tuple[float, float,
     """
     horizon = WbcConfig().reference_extrapolation
     run = RunRecording(path)
-    refs = [(t, [(v.x, v.y, v.z) for v in (m.com_position, m.com_velocity, m.com_acceleration)])
-            for t, m in run.messages("/wbc/reference")]
+    refs = [
+        (t, [(v.x, v.y, v.z) for v in (m.com_position, m.com_velocity, m.com_acceleration)])
+        for t, m in run.messages("/wbc/reference")
+    ]
     if not refs:
         return (float("nan"),) * 4  # type: ignore[return-value]
     stamps = np.array([t for t, _ in refs])
@@ -75,9 +77,7 @@ def reference_lag(path: pathlib.Path, delay: float = 0.0) -> tuple[float, float,
     return float(np.median(lag)), float(np.percentile(lag, 99)), float(lag.max()), share
 
 
-def bench(
-    scenario_path: pathlib.Path, out: pathlib.Path, command_delay: int | None = None
-) -> None:
+def bench(scenario_path: pathlib.Path, out: pathlib.Path, command_delay: int | None = None) -> None:
     """One run (the bridge's `command_delay` overridden unless None); prints its figures."""
     scenario = load_scenario(scenario_path)
     if command_delay is not None:
@@ -87,9 +87,11 @@ def bench(
         scenario, out, mode="lockstep", timeout=3000.0, console=Console(stream=io.StringIO())
     )
     info = json.loads((out / "run_info.json").read_text())
+
     def parameters(node: str) -> dict:
         return next(iter(yaml.safe_load((out / "params" / f"{node}.yaml").read_text()).values()))[
-            "ros__parameters"]
+            "ros__parameters"
+        ]
 
     delay = parameters("sim_bridge").get("command_delay", 0)
     wall = info.get("sim_wall_duration") or float("nan")
@@ -135,8 +137,12 @@ def main() -> int:
     )
     parser.add_argument("--out", type=pathlib.Path, default=None, help="keep the run here")
     parser.add_argument("--no-mpc", action="store_true", help="skip the MPC vs qpmpc replay")
-    parser.add_argument("--command-delay", type=int, default=None,
-                        help="the bridge's command_delay [ticks] (default: the run's, 1)")
+    parser.add_argument(
+        "--command-delay",
+        type=int,
+        default=None,
+        help="the bridge's command_delay [ticks] (default: the run's, 1)",
+    )
     parser.add_argument("--mpc-repeat", type=int, default=3, help="replays of each MPC walk")
     args = parser.parse_args()
     print(f"load average (1, 5, 15 min) {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
@@ -144,8 +150,10 @@ def main() -> int:
     with tempfile.TemporaryDirectory(prefix="walkman-bench-walk-") as tmp:
         try:
             bench(args.scenario, (args.out or pathlib.Path(tmp)) / "walk", args.command_delay)
-            print(f"machine speed: a fixed workload took {before:.0f} us before the run, "
-                  f"{machine.speed():.0f} us after (bench/machine.py `speed`; lower is faster)")
+            print(
+                f"machine speed: a fixed workload took {before:.0f} us before the run, "
+                f"{machine.speed():.0f} us after (bench/machine.py `speed`; lower is faster)"
+            )
             if not args.no_mpc:
                 import bench_mpc
 

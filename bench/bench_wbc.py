@@ -72,7 +72,11 @@ def run_variant(
     cpu: list[float] = []
     report: list[float] = []  # diagnostics + estimate, after the command (off its critical path)
     parts: dict[str, list[float]] = {
-        "estimator + targets": [], "Pinocchio": [], "assembly": [], "solve": []}
+        "estimator + targets": [],
+        "Pinocchio": [],
+        "assembly": [],
+        "solve": [],
+    }
     problems: list[dict[str, np.ndarray]] = []
     failures = 0
     n_ticks = int(round((warmup + duration) * 1000))
@@ -125,8 +129,10 @@ def run_variant(
     print(f"    {'App. A command':<35} median / p99 [us]: {stats(list(rest))}")
     if any(parts["Pinocchio"]):  # the compiled part, what TSID's computeProblemData + solve does
         kernel = sum(np.asarray(parts[k]) for k in ("Pinocchio", "assembly", "solve"))
-        print(f"  Pinocchio + assembly + solve (TSID's 60 us)  median / p99 [us]: "
-              f"{stats(list(kernel))}")
+        print(
+            f"  Pinocchio + assembly + solve (TSID's 60 us)  median / p99 [us]: "
+            f"{stats(list(kernel))}"
+        )
     print(f"  then diagnostics + estimate (report)  median / p99 [us]: {stats(report)}")
     # the same ticks again, back to back (no simulator in between: warm caches), `repeat` times:
     # the other processes of a loaded machine inflate some runs, the best one is the code's figure
@@ -154,8 +160,10 @@ def run_variant(
         f"{stats(best)}"
     )
     if any(parts["Pinocchio"]):  # TSID's 60 us came from such a loop (no simulator in between)
-        print(f"    of which Pinocchio + assembly + solve         median / p99 [us]: "
-              f"{stats(best_kernel)}")
+        print(
+            f"    of which Pinocchio + assembly + solve         median / p99 [us]: "
+            f"{stats(best_kernel)}"
+        )
     return problems
 
 
@@ -226,7 +234,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--repeat", type=int, default=3, help="replays of the recorded ticks")
     parser.add_argument("--no-solvers", action="store_true", help="skip the solver comparison")
     parser.add_argument(
-        "--implementation", choices=("native", "python", "both"), default="both",
+        "--implementation",
+        choices=("native", "python", "both"),
+        default="both",
         help="the compiled kernel, the Python QP, or both one after the other",
     )
     args = parser.parse_args(argv)
@@ -235,7 +245,9 @@ def main(argv: list[str] | None = None) -> int:
     print(stalls())
     variants = ("lower_body", "full_body") if args.variant == "both" else (args.variant,)
     try:
-        kinds = (True, False) if args.implementation == "both" else (args.implementation == "native",)
+        kinds = (
+            (True, False) if args.implementation == "both" else (args.implementation == "native",)
+        )
         for variant in variants:
             for native in kinds:
                 problems = run_variant(variant, args.duration, args.warmup, args.repeat, native)

@@ -16,11 +16,15 @@ def machine(*packages: str) -> str:
     except (OSError, StopIteration):
         pass
     load = os.getloadavg() if hasattr(os, "getloadavg") else (float("nan"),) * 3
-    versions = ", ".join(f"{p} {getattr(importlib.import_module(p), '__version__', '?')}"
-                         for p in ("numpy", *packages))
-    return (f"machine: {cpu}, {os.cpu_count()} logical CPUs, {platform.system()} {platform.release()}, "
-            f"load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}\n"
-            f"python {platform.python_version()}, {versions}")
+    versions = ", ".join(
+        f"{p} {getattr(importlib.import_module(p), '__version__', '?')}"
+        for p in ("numpy", *packages)
+    )
+    return (
+        f"machine: {cpu}, {os.cpu_count()} logical CPUs, {platform.system()} {platform.release()}, "
+        f"load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}\n"
+        f"python {platform.python_version()}, {versions}"
+    )
 
 
 def _fixed_workload(n: int) -> list[float]:
@@ -49,8 +53,10 @@ def timing_noise(n: int = 3000) -> str:
 
     us = np.asarray(_fixed_workload(n))
     median, p99 = float(np.median(us)), float(np.percentile(us, 99))
-    return (f"timing noise: a fixed workload takes {median:.0f} / {p99:.0f} us median / p99 "
-            f"(p99 = {p99 / median:.1f} x median)")
+    return (
+        f"timing noise: a fixed workload takes {median:.0f} / {p99:.0f} us median / p99 "
+        f"(p99 = {p99 / median:.1f} x median)"
+    )
 
 
 def speed(n: int = 2000) -> float:
@@ -85,8 +91,9 @@ def stalls(seconds: float = 2.0, threshold: float = 50e-6) -> str:
         return f"machine pauses: none over {threshold * 1e6:.0f} us in {seconds:.0f} s"
     gaps.sort()
     rate = len(gaps) / seconds
-    return (f"machine pauses: {rate:.0f} /s over {threshold * 1e6:.0f} us (a busy thread, "
-            f"{seconds:.0f} s), median {gaps[len(gaps) // 2] * 1e6:.0f} us, "
-            f"p90 {gaps[int(0.9 * len(gaps))] * 1e6:.0f} us: a 100 us tick is hit "
-            f"{100 * rate * 100e-6:.1f} % of the time")
-
+    return (
+        f"machine pauses: {rate:.0f} /s over {threshold * 1e6:.0f} us (a busy thread, "
+        f"{seconds:.0f} s), median {gaps[len(gaps) // 2] * 1e6:.0f} us, "
+        f"p90 {gaps[int(0.9 * len(gaps))] * 1e6:.0f} us: a 100 us tick is hit "
+        f"{100 * rate * 100e-6:.1f} % of the time"
+    )

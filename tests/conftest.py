@@ -43,4 +43,5 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config) -> None:  # no
             f"Fast DDS files of killed processes removed after {len(cleaned)} tests "
             f"({sum(n for _, n in cleaned)} files): "
             + ", ".join(f"{nodeid.rsplit('/', 1)[-1]} ({n})" for nodeid, n in cleaned[:8])
-            + (" ..." if len(cleaned) > 8 else ""))
+            + (" ..." if len(cleaned) > 8 else "")
+        )

@@ -39,8 +39,10 @@ class CpuShare:
         return self.idle < MIN_IDLE or self.steal > MAX_STEAL
 
     def __str__(self) -> str:
-        return (f"CPUs {100 * (1 - self.idle):.0f} % busy, {100 * self.steal:.0f} % stolen "
-                f"over {self.seconds:.1f} s")
+        return (
+            f"CPUs {100 * (1 - self.idle):.0f} % busy, {100 * self.steal:.0f} % stolen "
+            f"over {self.seconds:.1f} s"
+        )
 
 
 class CpuWindow:
@@ -64,5 +66,6 @@ class CpuWindow:
         if total <= 0:
             return
         steal = delta[7] if len(delta) > 7 else 0.0
-        self.share = CpuShare((delta[3] + delta[4]) / total, steal / total,
-                              time.monotonic() - self._t0)
+        self.share = CpuShare(
+            (delta[3] + delta[4]) / total, steal / total, time.monotonic() - self._t0
+        )

@@ -123,8 +123,13 @@ def build_mjcf(tree: RobotTree, base_height: float = 0.0) -> str:
     # it) and frictional impedance 10x the normal one (`impratio`; at MuJoCo's default 1 a loaded
     # sole crept ~1 cm in a second under a tangential force of 6 % of f_z, far inside mu).
     ET.SubElement(
-        root, "option", timestep=fmt(TIMESTEP), integrator="implicitfast", gravity="0 0 -9.81",
-        cone="elliptic", impratio="10",
+        root,
+        "option",
+        timestep=fmt(TIMESTEP),
+        integrator="implicitfast",
+        gravity="0 0 -9.81",
+        cone="elliptic",
+        impratio="10",
     )
     _defaults(root)
     worldbody = ET.SubElement(root, "worldbody")

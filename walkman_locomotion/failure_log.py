@@ -22,8 +22,13 @@ class FailureLog:
         """One failure at t: logged if the period has passed since the last line."""
         self._count += 1
         if t - self._last >= self._period or t < self._last:
-            self._logger.warning("t=%.3f: %s (%d failed %s since the last report)",
-                                 t, message, self._count, self._what)
+            self._logger.warning(
+                "t=%.3f: %s (%d failed %s since the last report)",
+                t,
+                message,
+                self._count,
+                self._what,
+            )
             self._last, self._count = t, 0
 
 

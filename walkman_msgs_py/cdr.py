@@ -57,7 +57,7 @@ def _frame_id(data: bytes) -> tuple[str, int]:
     """The header's frame_id and the offset after the header."""
     (n,) = _U32.unpack_from(data, _ORIGIN + 8)
     start = _ORIGIN + 12
-    return data[start:start + n - 1].decode(), start + n
+    return data[start : start + n - 1].decode(), start + n
 
 
 def double_block(data: bytes, strings: int = 0) -> int:
@@ -96,7 +96,7 @@ class NamedArraysReader:
             for _ in range(count):
                 end += -(end - _ORIGIN) % 4
                 (n,) = _U32.unpack_from(data, end)
-                names.append(data[end + 4:end + 3 + n].decode())
+                names.append(data[end + 4 : end + 3 + n].decode())
                 end += 4 + n
             self._names_bytes, self._names = data[o:end], tuple(names)
         return end
@@ -200,8 +200,9 @@ def imu_from_cdr(data: bytes) -> ImuRecord:
     _check(data)
     # orientation (4), covariance (9), angular velocity (3), covariance (9), acceleration (3)
     values = np.frombuffer(data, "<f8", 28, double_block(data))
-    return ImuRecord(stamp_seconds(data), values[0:4].copy(), values[13:16].copy(),
-                     values[25:28].copy())
+    return ImuRecord(
+        stamp_seconds(data), values[0:4].copy(), values[13:16].copy(), values[25:28].copy()
+    )
 
 
 def wrench_from_cdr(data: bytes) -> WrenchRecord:

@@ -16,7 +16,7 @@ conversions, and the records read back against `conversions.*_from_ros`.
 from __future__ import annotations
 
 import struct
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -25,9 +25,19 @@ from walkman_msgs_py import cdr
 from walkman_msgs_py.errors import ContractError
 
 # rosidl primitive type -> struct format (little endian); CDR aligns each to its size
-_PRIMITIVES = {"double": "<d", "float": "<f", "boolean": "<?", "uint8": "<B", "int8": "<b",
-               "uint16": "<H", "int16": "<h", "uint32": "<I", "int32": "<i", "uint64": "<Q",
-               "int64": "<q"}
+_PRIMITIVES = {
+    "double": "<d",
+    "float": "<f",
+    "boolean": "<?",
+    "uint8": "<B",
+    "int8": "<b",
+    "uint16": "<H",
+    "int16": "<h",
+    "uint32": "<I",
+    "int32": "<i",
+    "uint64": "<Q",
+    "int64": "<q",
+}
 _TEMPLATED = ("double", "boolean", "uint8", "int32")  # the numbers a template writes and reads
 
 
@@ -53,7 +63,7 @@ def _layout(msg: Any, offset: int = 4, prefix: str = "") -> tuple[list[tuple[str
         elif kind == "string":
             offset = _align(offset, 4) + 4 + len(value.encode()) + 1
         elif kind.startswith("sequence<") or (kind.endswith("]") and "[" in kind):
-            element = kind[9:-1] if kind.startswith("sequence<") else kind[:kind.index("[")]
+            element = kind[9:-1] if kind.startswith("sequence<") else kind[: kind.index("[")]
             if kind.startswith("sequence<"):
                 offset = _align(offset, 4) + 4
             if element == "string":
@@ -109,11 +119,14 @@ class CdrTemplate:
         leaves = [leaf for leaf in all_leaves if leaf[1] in _TEMPLATED]
         buffer = bytearray(serialize_message(example))
         if size != len(buffer):
-            raise ContractError(f"{type(example).__name__}: laid out {size} bytes, "
-                                f"serialized {len(buffer)}")
+            raise ContractError(
+                f"{type(example).__name__}: laid out {size} bytes, serialized {len(buffer)}"
+            )
         # check: distinct values written at the offsets come back at their paths
-        probes = [{"double": k + 0.5, "boolean": k % 2 == 1, "uint8": k % 256}.get(kind, k)
-                  for k, (_, kind, _) in enumerate(leaves)]
+        probes = [
+            {"double": k + 0.5, "boolean": k % 2 == 1, "uint8": k % 256}.get(kind, k)
+            for k, (_, kind, _) in enumerate(leaves)
+        ]
         probe = bytearray(buffer)
         for (_, kind, offset), value in zip(leaves, probes, strict=True):
             struct.pack_into(_PRIMITIVES[kind], probe, offset, value)
@@ -133,9 +146,11 @@ class CdrTemplate:
         self._f8 = np.frombuffer(buffer, "<f8", (len(buffer) - 4) // 8, 4)  # the 8-byte grid
         self._double_index = np.array([(leaves[k][2] - 4) // 8 for k in doubles], dtype=np.intp)
         self._doubles = np.array(doubles, dtype=np.intp)
-        self._others = [(k, struct.Struct(_PRIMITIVES[kind]), offset,
-                         bool if kind == "boolean" else int)
-                        for k, (_, kind, offset) in enumerate(leaves) if kind != "double"]
+        self._others = [
+            (k, struct.Struct(_PRIMITIVES[kind]), offset, bool if kind == "boolean" else int)
+            for k, (_, kind, offset) in enumerate(leaves)
+            if kind != "double"
+        ]
         self._frame_end = frame_end
         self._invariant = bytes(buffer[:4]) + bytes(buffer[12:frame_end])
 
@@ -159,8 +174,10 @@ class CdrTemplate:
         the transport's padding to a multiple of 4 (a 294-byte EstimatedState arrives as 296:
         read exactly, every estimate went through rclpy's deserialization, ~0.3 ms of CPU).
         """
-        if (not 0 <= len(data) - self.size <= 3
-                or data[:4] + data[12:self._frame_end] != self._invariant):
+        if (
+            not 0 <= len(data) - self.size <= 3
+            or data[:4] + data[12 : self._frame_end] != self._invariant
+        ):
             return None
         out = np.empty(len(self.paths))
         grid = np.frombuffer(data, "<f8", (len(data) - 4) // 8, 4)

@@ -16,7 +16,6 @@ from geometry_msgs.msg import (
     Accel,
     Point,
     PointStamped,
-    Pose as PoseMsg,
     PoseStamped,
     Quaternion,
     Twist,
@@ -24,6 +23,7 @@ from geometry_msgs.msg import (
     Wrench,
     WrenchStamped,
 )
+from geometry_msgs.msg import Pose as PoseMsg
 from nav_msgs.msg import Odometry, Path
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState
@@ -67,6 +67,7 @@ def _seq(a: np.ndarray) -> array.array:
 
 # --- geometry helpers -------------------------------------------------------------------------------
 
+
 def point_to_ros(p: np.ndarray) -> Point:
     """(3,) -> geometry_msgs/Point."""
     return Point(x=float(p[0]), y=float(p[1]), z=float(p[2]))
@@ -83,7 +84,7 @@ def xyz_from_ros(m: Any) -> np.ndarray:
 
 
 def quat_to_ros(q: np.ndarray) -> Quaternion:
-    """xyzw (4,) -> geometry_msgs/Quaternion."""
+    """Xyzw (4,) -> geometry_msgs/Quaternion."""
     return Quaternion(x=float(q[0]), y=float(q[1]), z=float(q[2]), w=float(q[3]))
 
 
@@ -134,6 +135,7 @@ def wrench6_from_ros(m: Wrench) -> np.ndarray:
 
 # --- sensors ----------------------------------------------------------------------------------------
 
+
 def clock_to_ros(t: float) -> Clock:
     """Sim time [s] -> rosgraph_msgs/Clock."""
     return Clock(clock=seconds_to_stamp(t))
@@ -174,8 +176,12 @@ def imu_to_ros(r: ImuRecord) -> Imu:
 
 def imu_from_ros(m: Imu) -> ImuRecord:
     """sensor_msgs/Imu -> ImuRecord."""
-    return ImuRecord(stamp_to_seconds(m.header.stamp), quat_from_ros(m.orientation),
-                     xyz_from_ros(m.angular_velocity), xyz_from_ros(m.linear_acceleration))
+    return ImuRecord(
+        stamp_to_seconds(m.header.stamp),
+        quat_from_ros(m.orientation),
+        xyz_from_ros(m.angular_velocity),
+        xyz_from_ros(m.linear_acceleration),
+    )
 
 
 def wrench_to_ros(r: WrenchRecord) -> WrenchStamped:
@@ -190,8 +196,12 @@ def wrench_to_ros(r: WrenchRecord) -> WrenchStamped:
 
 def wrench_from_ros(m: WrenchStamped) -> WrenchRecord:
     """geometry_msgs/WrenchStamped -> WrenchRecord."""
-    return WrenchRecord(stamp_to_seconds(m.header.stamp), m.header.frame_id,
-                        xyz_from_ros(m.wrench.force), xyz_from_ros(m.wrench.torque))
+    return WrenchRecord(
+        stamp_to_seconds(m.header.stamp),
+        m.header.frame_id,
+        xyz_from_ros(m.wrench.force),
+        xyz_from_ros(m.wrench.torque),
+    )
 
 
 def ground_truth_to_ros(r: GroundTruthRecord) -> Odometry:
@@ -214,6 +224,7 @@ def ground_truth_from_ros(m: Odometry) -> GroundTruthRecord:
 
 # --- commands ---------------------------------------------------------------------------------------
 
+
 def joint_command_to_ros(r: JointCommandRecord) -> Any:
     """JointCommandRecord -> walkman_msgs/JointCommand."""
     m = _walkman_msgs().JointCommand()
@@ -226,8 +237,15 @@ def joint_command_to_ros(r: JointCommandRecord) -> Any:
 
 def joint_command_from_ros(m: Any) -> JointCommandRecord:
     """walkman_msgs/JointCommand -> JointCommandRecord (no validation: see validation.py)."""
-    return JointCommandRecord(stamp_to_seconds(m.header.stamp), tuple(m.name), _arr(m.position),
-                              _arr(m.velocity), _arr(m.effort), _arr(m.kp), _arr(m.kd))
+    return JointCommandRecord(
+        stamp_to_seconds(m.header.stamp),
+        tuple(m.name),
+        _arr(m.position),
+        _arr(m.velocity),
+        _arr(m.effort),
+        _arr(m.kp),
+        _arr(m.kd),
+    )
 
 
 def velocity_command_to_ros(r: VelocityCommandRecord) -> Twist:
@@ -254,8 +272,12 @@ def reference_to_ros(r: LocomotionReferenceRecord) -> Any:
     m.com_acceleration = vector3_to_ros(r.a_com)
     m.zmp = point_to_ros(r.p_zmp)
     m.base_orientation = quat_to_ros(r.quat_base)
-    m.left_foot_pose, m.left_foot_velocity, m.left_foot_acceleration = _foot_target_to_ros(r.feet[0])
-    m.right_foot_pose, m.right_foot_velocity, m.right_foot_acceleration = _foot_target_to_ros(r.feet[1])
+    m.left_foot_pose, m.left_foot_velocity, m.left_foot_acceleration = _foot_target_to_ros(
+        r.feet[0]
+    )
+    m.right_foot_pose, m.right_foot_velocity, m.right_foot_acceleration = _foot_target_to_ros(
+        r.feet[1]
+    )
     m.left_contact, m.right_contact = bool(r.contact[0]), bool(r.contact[1])
     m.contact_change_in = float(r.contact_change_in)
     m.next_left_contact, m.next_right_contact = map(bool, r.upcoming_contact)
@@ -264,16 +286,32 @@ def reference_to_ros(r: LocomotionReferenceRecord) -> Any:
 
 def reference_from_ros(m: Any) -> LocomotionReferenceRecord:
     """walkman_msgs/LocomotionReference -> LocomotionReferenceRecord."""
-    feet = (FootTarget(pose_from_ros(m.left_foot_pose), twist_from_ros(m.left_foot_velocity),
-                       accel_from_ros(m.left_foot_acceleration)),
-            FootTarget(pose_from_ros(m.right_foot_pose), twist_from_ros(m.right_foot_velocity),
-                       accel_from_ros(m.right_foot_acceleration)))
+    feet = (
+        FootTarget(
+            pose_from_ros(m.left_foot_pose),
+            twist_from_ros(m.left_foot_velocity),
+            accel_from_ros(m.left_foot_acceleration),
+        ),
+        FootTarget(
+            pose_from_ros(m.right_foot_pose),
+            twist_from_ros(m.right_foot_velocity),
+            accel_from_ros(m.right_foot_acceleration),
+        ),
+    )
     return LocomotionReferenceRecord(
-        stamp_to_seconds(m.header.stamp), xyz_from_ros(m.com_position), xyz_from_ros(m.com_velocity),
-        xyz_from_ros(m.com_acceleration), xyz_from_ros(m.zmp), quat_from_ros(m.base_orientation), feet,
-        (bool(m.left_contact), bool(m.right_contact)), float(m.contact_change_in),
+        stamp_to_seconds(m.header.stamp),
+        xyz_from_ros(m.com_position),
+        xyz_from_ros(m.com_velocity),
+        xyz_from_ros(m.com_acceleration),
+        xyz_from_ros(m.zmp),
+        quat_from_ros(m.base_orientation),
+        feet,
+        (bool(m.left_contact), bool(m.right_contact)),
+        float(m.contact_change_in),
         (bool(m.next_left_contact), bool(m.next_right_contact))
-        if math.isfinite(m.contact_change_in) else None)
+        if math.isfinite(m.contact_change_in)
+        else None,
+    )
 
 
 def estimated_state_to_ros(r: EstimatedStateRecord) -> Any:
@@ -294,10 +332,15 @@ def estimated_state_from_ros(m: Any) -> EstimatedStateRecord:
     """walkman_msgs/EstimatedState -> EstimatedStateRecord."""
     tw = twist_from_ros(m.base_twist)
     return EstimatedStateRecord(
-        stamp_to_seconds(m.header.stamp), pose_from_ros(m.base_pose), tw[:3], tw[3:],
-        xyz_from_ros(m.com_position), xyz_from_ros(m.com_velocity),
+        stamp_to_seconds(m.header.stamp),
+        pose_from_ros(m.base_pose),
+        tw[:3],
+        tw[3:],
+        xyz_from_ros(m.com_position),
+        xyz_from_ros(m.com_velocity),
         (pose_from_ros(m.left_sole_pose), pose_from_ros(m.right_sole_pose)),
-        (bool(m.left_contact), bool(m.right_contact)))
+        (bool(m.left_contact), bool(m.right_contact)),
+    )
 
 
 def diagnostics_to_ros(r: WbcDiagnosticsRecord) -> Any:
@@ -322,16 +365,31 @@ def diagnostics_to_ros(r: WbcDiagnosticsRecord) -> Any:
 def diagnostics_from_ros(m: Any) -> WbcDiagnosticsRecord:
     """walkman_msgs/WbcDiagnostics -> WbcDiagnosticsRecord."""
     return WbcDiagnosticsRecord(
-        stamp_to_seconds(m.header.stamp), m.status, m.message, m.dynamics_time, m.assembly_time,
-        m.solve_time, m.qp_iterations, tuple(m.task_names), _arr(m.task_errors),
-        xyz_from_ros(m.com_position), xyz_from_ros(m.com_desired), xyz_from_ros(m.cop_left),
-        xyz_from_ros(m.cop_right), xyz_from_ros(m.cop_left_desired),
-        xyz_from_ros(m.cop_right_desired), xyz_from_ros(m.zmp_measured), xyz_from_ros(m.zmp_desired),
-        wrench6_from_ros(m.wrench_left), wrench6_from_ros(m.wrench_right),
-        (bool(m.left_contact), bool(m.right_contact)))
+        stamp_to_seconds(m.header.stamp),
+        m.status,
+        m.message,
+        m.dynamics_time,
+        m.assembly_time,
+        m.solve_time,
+        m.qp_iterations,
+        tuple(m.task_names),
+        _arr(m.task_errors),
+        xyz_from_ros(m.com_position),
+        xyz_from_ros(m.com_desired),
+        xyz_from_ros(m.cop_left),
+        xyz_from_ros(m.cop_right),
+        xyz_from_ros(m.cop_left_desired),
+        xyz_from_ros(m.cop_right_desired),
+        xyz_from_ros(m.zmp_measured),
+        xyz_from_ros(m.zmp_desired),
+        wrench6_from_ros(m.wrench_left),
+        wrench6_from_ros(m.wrench_right),
+        (bool(m.left_contact), bool(m.right_contact)),
+    )
 
 
 # --- footsteps --------------------------------------------------------------------------------------
+
 
 def footstep_plan_to_ros(r: FootstepPlanRecord) -> Any:
     """FootstepPlanRecord -> walkman_msgs/FootstepPlan."""
@@ -339,16 +397,31 @@ def footstep_plan_to_ros(r: FootstepPlanRecord) -> Any:
     m = wm.FootstepPlan()
     m.header.stamp = seconds_to_stamp(r.t)
     m.header.frame_id = r.frame_id
-    m.steps = [wm.Footstep(side=int(s.side), pose=pose_to_ros(s.pose), swing_height=float(s.swing_height),
-                           swing_duration=float(s.swing_duration),
-                           transfer_duration=float(s.transfer_duration)) for s in r.steps]
+    m.steps = [
+        wm.Footstep(
+            side=int(s.side),
+            pose=pose_to_ros(s.pose),
+            swing_height=float(s.swing_height),
+            swing_duration=float(s.swing_duration),
+            transfer_duration=float(s.transfer_duration),
+        )
+        for s in r.steps
+    ]
     return m
 
 
 def footstep_plan_from_ros(m: Any) -> FootstepPlanRecord:
     """walkman_msgs/FootstepPlan -> FootstepPlanRecord (no validation: the planner validates)."""
-    steps = tuple(FootstepRecord(int(s.side), pose_from_ros(s.pose), s.swing_height, s.swing_duration,
-                                 s.transfer_duration) for s in m.steps)
+    steps = tuple(
+        FootstepRecord(
+            int(s.side),
+            pose_from_ros(s.pose),
+            s.swing_height,
+            s.swing_duration,
+            s.transfer_duration,
+        )
+        for s in m.steps
+    )
     return FootstepPlanRecord(stamp_to_seconds(m.header.stamp), m.header.frame_id, steps)
 
 
@@ -365,14 +438,23 @@ def footstep_status_to_ros(r: FootstepStatusRecord) -> Any:
 
 def footstep_status_from_ros(m: Any) -> FootstepStatusRecord:
     """walkman_msgs/FootstepStatus -> FootstepStatusRecord."""
-    return FootstepStatusRecord(stamp_to_seconds(m.header.stamp), m.status, m.step_index, m.side,
-                                pose_from_ros(m.commanded_pose), pose_from_ros(m.measured_pose), m.reason)
+    return FootstepStatusRecord(
+        stamp_to_seconds(m.header.stamp),
+        m.status,
+        m.step_index,
+        m.side,
+        pose_from_ros(m.commanded_pose),
+        pose_from_ros(m.measured_pose),
+        m.reason,
+    )
 
 
-def path_to_ros(t: float, times: np.ndarray, points: np.ndarray,
-                frame_id: str = frames.ODOM) -> Path:
+def path_to_ros(
+    t: float, times: np.ndarray, points: np.ndarray, frame_id: str = frames.ODOM
+) -> Path:
     """A planned path (e.g. the MPC's CoM knots) as nav_msgs/Path: points (n, 3) [m] at `times`
-    (n,) [s], identity orientations, stamped t."""
+    (n,) [s], identity orientations, stamped t.
+    """
     path = Path()
     path.header.stamp = seconds_to_stamp(t)
     path.header.frame_id = frame_id

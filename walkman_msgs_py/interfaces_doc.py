@@ -54,8 +54,10 @@ user builds the same package with `colcon build`).
 
 def render() -> str:
     """The whole page."""
-    msgs = "".join(f"\n### `walkman_msgs/msg/{p.stem}`\n\n```\n{p.read_text().rstrip()}\n```\n"
-                   for p in sorted(MSG_DIR.glob("*.msg")))
+    msgs = "".join(
+        f"\n### `walkman_msgs/msg/{p.stem}`\n\n```\n{p.read_text().rstrip()}\n```\n"
+        for p in sorted(MSG_DIR.glob("*.msg"))
+    )
     return HEADER + markdown_table() + "\n## Messages of `walkman_msgs`\n" + msgs
 
 

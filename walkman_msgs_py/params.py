@@ -15,12 +15,24 @@ from rclpy.parameter import Parameter
 
 C = TypeVar("C")
 
-_SCALAR = {float: ParameterType.PARAMETER_DOUBLE, int: ParameterType.PARAMETER_INTEGER,
-           bool: ParameterType.PARAMETER_BOOL, str: ParameterType.PARAMETER_STRING}
-_TYPED = {float: Parameter.Type.DOUBLE_ARRAY, int: Parameter.Type.INTEGER_ARRAY,
-          bool: Parameter.Type.BOOL_ARRAY, str: Parameter.Type.STRING_ARRAY}
-_ARRAY = {float: ParameterType.PARAMETER_DOUBLE_ARRAY, int: ParameterType.PARAMETER_INTEGER_ARRAY,
-          bool: ParameterType.PARAMETER_BOOL_ARRAY, str: ParameterType.PARAMETER_STRING_ARRAY}
+_SCALAR = {
+    float: ParameterType.PARAMETER_DOUBLE,
+    int: ParameterType.PARAMETER_INTEGER,
+    bool: ParameterType.PARAMETER_BOOL,
+    str: ParameterType.PARAMETER_STRING,
+}
+_TYPED = {
+    float: Parameter.Type.DOUBLE_ARRAY,
+    int: Parameter.Type.INTEGER_ARRAY,
+    bool: Parameter.Type.BOOL_ARRAY,
+    str: Parameter.Type.STRING_ARRAY,
+}
+_ARRAY = {
+    float: ParameterType.PARAMETER_DOUBLE_ARRAY,
+    int: ParameterType.PARAMETER_INTEGER_ARRAY,
+    bool: ParameterType.PARAMETER_BOOL_ARRAY,
+    str: ParameterType.PARAMETER_STRING_ARRAY,
+}
 
 
 def _parameter_type(hint: Any) -> tuple[int, type | None]:

@@ -11,19 +11,42 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from walkman_msgs_py.topics import Qos, Topic, message_class
 
 _PROFILES = {
-    Qos.STREAM: QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
-                           reliability=ReliabilityPolicy.RELIABLE,
-                           durability=DurabilityPolicy.VOLATILE),
-    Qos.SENSOR: QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE,
-                           durability=DurabilityPolicy.VOLATILE),
-    Qos.COMMAND: QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE,
-                            durability=DurabilityPolicy.VOLATILE),
-    Qos.LATCHED: QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                            durability=DurabilityPolicy.TRANSIENT_LOCAL),
-    Qos.EVENTS: QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100, reliability=ReliabilityPolicy.RELIABLE,
-                           durability=DurabilityPolicy.VOLATILE),
-    Qos.CLOCK: QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                          durability=DurabilityPolicy.VOLATILE),
+    Qos.STREAM: QoSProfile(
+        history=HistoryPolicy.KEEP_LAST,
+        depth=10,
+        reliability=ReliabilityPolicy.RELIABLE,
+        durability=DurabilityPolicy.VOLATILE,
+    ),
+    Qos.SENSOR: QoSProfile(
+        history=HistoryPolicy.KEEP_LAST,
+        depth=10,
+        reliability=ReliabilityPolicy.RELIABLE,
+        durability=DurabilityPolicy.VOLATILE,
+    ),
+    Qos.COMMAND: QoSProfile(
+        history=HistoryPolicy.KEEP_LAST,
+        depth=10,
+        reliability=ReliabilityPolicy.RELIABLE,
+        durability=DurabilityPolicy.VOLATILE,
+    ),
+    Qos.LATCHED: QoSProfile(
+        history=HistoryPolicy.KEEP_LAST,
+        depth=1,
+        reliability=ReliabilityPolicy.RELIABLE,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL,
+    ),
+    Qos.EVENTS: QoSProfile(
+        history=HistoryPolicy.KEEP_LAST,
+        depth=100,
+        reliability=ReliabilityPolicy.RELIABLE,
+        durability=DurabilityPolicy.VOLATILE,
+    ),
+    Qos.CLOCK: QoSProfile(
+        history=HistoryPolicy.KEEP_LAST,
+        depth=1,
+        reliability=ReliabilityPolicy.RELIABLE,
+        durability=DurabilityPolicy.VOLATILE,
+    ),
 }
 
 
@@ -45,8 +68,12 @@ def reader_qos_for(topic: Topic) -> QoSProfile:
     """
     qos = _PROFILES[topic.qos]
     if topic.qos in BEST_EFFORT_READERS:
-        qos = QoSProfile(history=qos.history, depth=qos.depth,
-                         reliability=ReliabilityPolicy.BEST_EFFORT, durability=qos.durability)
+        qos = QoSProfile(
+            history=qos.history,
+            depth=qos.depth,
+            reliability=ReliabilityPolicy.BEST_EFFORT,
+            durability=qos.durability,
+        )
     return qos
 
 
@@ -60,8 +87,12 @@ def publisher_qos_for(topic: Topic) -> QoSProfile:
     """A writer's QoS of a contract topic: the topic's, history deepened when volatile (see above)."""
     qos = qos_for(topic)
     if qos.durability == DurabilityPolicy.VOLATILE:
-        qos = QoSProfile(history=qos.history, depth=max(qos.depth, PUBLISHER_DEPTH),
-                         reliability=qos.reliability, durability=qos.durability)
+        qos = QoSProfile(
+            history=qos.history,
+            depth=max(qos.depth, PUBLISHER_DEPTH),
+            reliability=qos.reliability,
+            durability=qos.durability,
+        )
     return qos
 
 
@@ -70,10 +101,13 @@ def make_publisher(node: Node, topic: Topic) -> Any:
     return node.create_publisher(message_class(topic.type), topic.name, publisher_qos_for(topic))
 
 
-def make_subscription(node: Node, topic: Topic, callback: Callable[[Any], None], raw: bool = False) -> Any:
+def make_subscription(
+    node: Node, topic: Topic, callback: Callable[[Any], None], raw: bool = False
+) -> Any:
     """Create a subscription for a contract topic with its type and reader QoS.
 
     The QoS is `reader_qos_for`'s; raw=True: bytes callback.
     """
-    return node.create_subscription(message_class(topic.type), topic.name, callback,
-                                    reader_qos_for(topic), raw=raw)
+    return node.create_subscription(
+        message_class(topic.type), topic.name, callback, reader_qos_for(topic), raw=raw
+    )

@@ -138,7 +138,9 @@ class JointCommandRecord:
     def damping(t: float, names: tuple[str, ...], kd: float) -> JointCommandRecord:
         """The safe command: zero torque feed-forward, no stiffness, pure joint damping."""
         n = len(names)
-        return JointCommandRecord(t, names, _zeros(n), _zeros(n), _zeros(n), _zeros(n), np.full(n, kd))
+        return JointCommandRecord(
+            t, names, _zeros(n), _zeros(n), _zeros(n), _zeros(n), np.full(n, kd)
+        )
 
 
 @dataclass(frozen=True)

@@ -46,7 +46,9 @@ class StateAssembler:
         for old in [s for s in self._pending if s <= stamp]:  # older ticks can no longer complete
             del self._pending[old]
         self._last_completed = stamp
-        return SensorReadings(t=t, ground_truth=parts.get("ground_truth"), **{k: parts[k] for k in _PARTS})  # type: ignore[arg-type]
+        return SensorReadings(
+            t=t, ground_truth=parts.get("ground_truth"), **{k: parts[k] for k in _PARTS}
+        )  # type: ignore[arg-type]
 
     def add_joint_state(self, rec: JointStateRecord) -> SensorReadings | None:
         """Add encoders; returns the tick's readings if now complete."""

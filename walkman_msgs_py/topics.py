@@ -50,54 +50,214 @@ class Topic:
     ground_truth: bool = False
 
 
-CLOCK = Topic("/clock", "rosgraph_msgs/msg/Clock", Qos.CLOCK, "", 1000.0, "sim_bridge",
-              "simulation time, one per control tick")
-JOINT_STATES = Topic("/joint_states", "sensor_msgs/msg/JointState", Qos.STREAM, "", 1000.0,
-                     "sim_bridge / robot driver", "joint encoders q [rad], v [rad/s], measured torque [N m]")
-IMU = Topic("/imu", "sensor_msgs/msg/Imu", Qos.STREAM, frames.IMU, 1000.0, "sim_bridge / robot driver",
-            "pelvis IMU: orientation (gravity aligned), angular velocity, specific force")
-LEFT_FT = Topic("/l_foot_ft", "geometry_msgs/msg/WrenchStamped", Qos.STREAM, frames.LEFT_FT, 1000.0,
-                "sim_bridge / robot driver", "left ankle F/T: wrench of the ground on the foot")
-RIGHT_FT = Topic("/r_foot_ft", "geometry_msgs/msg/WrenchStamped", Qos.STREAM, frames.RIGHT_FT, 1000.0,
-                 "sim_bridge / robot driver", "right ankle F/T: wrench of the ground on the foot")
-GROUND_TRUTH = Topic("/ground_truth/odom", "nav_msgs/msg/Odometry", Qos.STREAM, frames.WORLD, 1000.0,
-                     "sim_bridge", "SIMULATION ONLY: true pelvis pose and twist (child base_link)", True)
-ROBOT_DESCRIPTION = Topic("/robot_description", "std_msgs/msg/String", Qos.LATCHED, "", 0.0,
-                          "orchestrator (description publisher)", "URDF of the running robot")
-JOINT_COMMAND = Topic("/joint_command", "walkman_msgs/msg/JointCommand", Qos.COMMAND, "", 1000.0,
-                      "controller (standing_controller / wbc)",
-                      "q_ref, v_ref, tau_ref, kp, kd per joint; stamp = answered state's stamp")
-CMD_VEL = Topic("/cmd_vel", "geometry_msgs/msg/Twist", Qos.COMMAND, "", 0.0, "user / commander",
-                "walking velocity command: linear.x, linear.y [m/s], angular.z [rad/s], base frame")
-FOOTSTEPS = Topic("/footsteps", "walkman_msgs/msg/FootstepPlan", Qos.EVENTS, frames.ODOM, 0.0,
-                  "user / scenario / forward_model_replanner",
-                  "a footstep plan to walk (replaces the velocity command)")
-ACTIVE_PLAN = Topic("/footstep_plan/active", "walkman_msgs/msg/FootstepPlan", Qos.LATCHED, frames.ODOM, 0.0,
-                    "footstep_planner", "the plan being walked")
-FOOTSTEP_STATUS = Topic("/footstep_status", "walkman_msgs/msg/FootstepStatus", Qos.EVENTS, frames.ODOM, 0.0,
-                        "footstep_planner", "step started / completed (commanded and measured) / rejected")
-REFERENCE = Topic("/wbc/reference", "walkman_msgs/msg/LocomotionReference", Qos.COMMAND, frames.ODOM, 1000.0,
-                  "mpc_planner", "CoM, ZMP, feet and contact references for the wbc (one per "
-                  "estimate; per `reference_period` if set: 250 Hz in lockstep runs)")
-DIAGNOSTICS = Topic("/wbc/diagnostics", "walkman_msgs/msg/WbcDiagnostics", Qos.SENSOR, frames.ODOM, 1000.0,
-                    "wbc", "solve times, QP status, task errors, CoP/ZMP, contact wrenches")
-ESTIMATED_STATE = Topic("/estimated_state", "walkman_msgs/msg/EstimatedState", Qos.STREAM, frames.ODOM, 1000.0,
-                        "wbc", "base and CoM estimate from IMU, encoders, F/T")
-ZMP_REFERENCE = Topic("/mpc/zmp_reference", "geometry_msgs/msg/PointStamped", Qos.SENSOR, frames.ODOM, 10.0,
-                      "mpc_planner", "the MPC's current ZMP reference (for plots)")
-COM_PATH = Topic("/mpc/com_path", "nav_msgs/msg/Path", Qos.SENSOR, frames.ODOM, 10.0, "mpc_planner",
-                 "the MPC's planned CoM path over its horizon (for plots)")
-TF = Topic("/tf", "tf2_msgs/msg/TFMessage", Qos.SENSOR, "", 100.0, "recorder (written into the MCAP only)",
-           "robot transforms for Foxglove, computed from the recorded state")
-TF_STATIC = Topic("/tf_static", "tf2_msgs/msg/TFMessage", Qos.LATCHED, "", 0.0,
-                  "recorder (written into the MCAP only)", "fixed frames of the URDF (soles, IMU, F/T), once")
-MARKERS = Topic("/markers", "visualization_msgs/msg/MarkerArray", Qos.EVENTS, frames.ODOM, 0.0,
-                "recorder (written into the MCAP only)", "footsteps of the active plan and the MPC CoM path")
+CLOCK = Topic(
+    "/clock",
+    "rosgraph_msgs/msg/Clock",
+    Qos.CLOCK,
+    "",
+    1000.0,
+    "sim_bridge",
+    "simulation time, one per control tick",
+)
+JOINT_STATES = Topic(
+    "/joint_states",
+    "sensor_msgs/msg/JointState",
+    Qos.STREAM,
+    "",
+    1000.0,
+    "sim_bridge / robot driver",
+    "joint encoders q [rad], v [rad/s], measured torque [N m]",
+)
+IMU = Topic(
+    "/imu",
+    "sensor_msgs/msg/Imu",
+    Qos.STREAM,
+    frames.IMU,
+    1000.0,
+    "sim_bridge / robot driver",
+    "pelvis IMU: orientation (gravity aligned), angular velocity, specific force",
+)
+LEFT_FT = Topic(
+    "/l_foot_ft",
+    "geometry_msgs/msg/WrenchStamped",
+    Qos.STREAM,
+    frames.LEFT_FT,
+    1000.0,
+    "sim_bridge / robot driver",
+    "left ankle F/T: wrench of the ground on the foot",
+)
+RIGHT_FT = Topic(
+    "/r_foot_ft",
+    "geometry_msgs/msg/WrenchStamped",
+    Qos.STREAM,
+    frames.RIGHT_FT,
+    1000.0,
+    "sim_bridge / robot driver",
+    "right ankle F/T: wrench of the ground on the foot",
+)
+GROUND_TRUTH = Topic(
+    "/ground_truth/odom",
+    "nav_msgs/msg/Odometry",
+    Qos.STREAM,
+    frames.WORLD,
+    1000.0,
+    "sim_bridge",
+    "SIMULATION ONLY: true pelvis pose and twist (child base_link)",
+    True,
+)
+ROBOT_DESCRIPTION = Topic(
+    "/robot_description",
+    "std_msgs/msg/String",
+    Qos.LATCHED,
+    "",
+    0.0,
+    "orchestrator (description publisher)",
+    "URDF of the running robot",
+)
+JOINT_COMMAND = Topic(
+    "/joint_command",
+    "walkman_msgs/msg/JointCommand",
+    Qos.COMMAND,
+    "",
+    1000.0,
+    "controller (standing_controller / wbc)",
+    "q_ref, v_ref, tau_ref, kp, kd per joint; stamp = answered state's stamp",
+)
+CMD_VEL = Topic(
+    "/cmd_vel",
+    "geometry_msgs/msg/Twist",
+    Qos.COMMAND,
+    "",
+    0.0,
+    "user / commander",
+    "walking velocity command: linear.x, linear.y [m/s], angular.z [rad/s], base frame",
+)
+FOOTSTEPS = Topic(
+    "/footsteps",
+    "walkman_msgs/msg/FootstepPlan",
+    Qos.EVENTS,
+    frames.ODOM,
+    0.0,
+    "user / scenario / forward_model_replanner",
+    "a footstep plan to walk (replaces the velocity command)",
+)
+ACTIVE_PLAN = Topic(
+    "/footstep_plan/active",
+    "walkman_msgs/msg/FootstepPlan",
+    Qos.LATCHED,
+    frames.ODOM,
+    0.0,
+    "footstep_planner",
+    "the plan being walked",
+)
+FOOTSTEP_STATUS = Topic(
+    "/footstep_status",
+    "walkman_msgs/msg/FootstepStatus",
+    Qos.EVENTS,
+    frames.ODOM,
+    0.0,
+    "footstep_planner",
+    "step started / completed (commanded and measured) / rejected",
+)
+REFERENCE = Topic(
+    "/wbc/reference",
+    "walkman_msgs/msg/LocomotionReference",
+    Qos.COMMAND,
+    frames.ODOM,
+    1000.0,
+    "mpc_planner",
+    "CoM, ZMP, feet and contact references for the wbc (one per "
+    "estimate; per `reference_period` if set: 250 Hz in lockstep runs)",
+)
+DIAGNOSTICS = Topic(
+    "/wbc/diagnostics",
+    "walkman_msgs/msg/WbcDiagnostics",
+    Qos.SENSOR,
+    frames.ODOM,
+    1000.0,
+    "wbc",
+    "solve times, QP status, task errors, CoP/ZMP, contact wrenches",
+)
+ESTIMATED_STATE = Topic(
+    "/estimated_state",
+    "walkman_msgs/msg/EstimatedState",
+    Qos.STREAM,
+    frames.ODOM,
+    1000.0,
+    "wbc",
+    "base and CoM estimate from IMU, encoders, F/T",
+)
+ZMP_REFERENCE = Topic(
+    "/mpc/zmp_reference",
+    "geometry_msgs/msg/PointStamped",
+    Qos.SENSOR,
+    frames.ODOM,
+    10.0,
+    "mpc_planner",
+    "the MPC's current ZMP reference (for plots)",
+)
+COM_PATH = Topic(
+    "/mpc/com_path",
+    "nav_msgs/msg/Path",
+    Qos.SENSOR,
+    frames.ODOM,
+    10.0,
+    "mpc_planner",
+    "the MPC's planned CoM path over its horizon (for plots)",
+)
+TF = Topic(
+    "/tf",
+    "tf2_msgs/msg/TFMessage",
+    Qos.SENSOR,
+    "",
+    100.0,
+    "recorder (written into the MCAP only)",
+    "robot transforms for Foxglove, computed from the recorded state",
+)
+TF_STATIC = Topic(
+    "/tf_static",
+    "tf2_msgs/msg/TFMessage",
+    Qos.LATCHED,
+    "",
+    0.0,
+    "recorder (written into the MCAP only)",
+    "fixed frames of the URDF (soles, IMU, F/T), once",
+)
+MARKERS = Topic(
+    "/markers",
+    "visualization_msgs/msg/MarkerArray",
+    Qos.EVENTS,
+    frames.ODOM,
+    0.0,
+    "recorder (written into the MCAP only)",
+    "footsteps of the active plan and the MPC CoM path",
+)
 
-TOPICS: dict[str, Topic] = {t.name: t for t in (
-    CLOCK, JOINT_STATES, IMU, LEFT_FT, RIGHT_FT, GROUND_TRUTH, ROBOT_DESCRIPTION, JOINT_COMMAND, CMD_VEL,
-    FOOTSTEPS, ACTIVE_PLAN, FOOTSTEP_STATUS, REFERENCE, DIAGNOSTICS, ESTIMATED_STATE, ZMP_REFERENCE,
-    COM_PATH, TF, TF_STATIC, MARKERS)}
+TOPICS: dict[str, Topic] = {
+    t.name: t
+    for t in (
+        CLOCK,
+        JOINT_STATES,
+        IMU,
+        LEFT_FT,
+        RIGHT_FT,
+        GROUND_TRUTH,
+        ROBOT_DESCRIPTION,
+        JOINT_COMMAND,
+        CMD_VEL,
+        FOOTSTEPS,
+        ACTIVE_PLAN,
+        FOOTSTEP_STATUS,
+        REFERENCE,
+        DIAGNOSTICS,
+        ESTIMATED_STATE,
+        ZMP_REFERENCE,
+        COM_PATH,
+        TF,
+        TF_STATIC,
+        MARKERS,
+    )
+}
 
 
 def message_class(type_name: str) -> type:
@@ -108,11 +268,15 @@ def message_class(type_name: str) -> type:
 
 def markdown_table() -> str:
     """The topic table as Markdown (docs/interfaces.md embeds it; a test keeps them equal)."""
-    rows = ["| topic | type | QoS | frame_id | rate [Hz] | publisher | what |",
-            "|---|---|---|---|---|---|---|"]
+    rows = [
+        "| topic | type | QoS | frame_id | rate [Hz] | publisher | what |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for t in TOPICS.values():
         rate = f"{t.rate:g}" if t.rate else "event"
         what = ("**ground truth, sim only** — " if t.ground_truth else "") + t.description
-        rows.append(f"| `{t.name}` | `{t.type}` | {t.qos.value} | {t.frame_id or '—'} | {rate} | "
-                    f"{t.publisher} | {what} |")
+        rows.append(
+            f"| `{t.name}` | `{t.type}` | {t.qos.value} | {t.frame_id or '—'} | {rate} | "
+            f"{t.publisher} | {what} |"
+        )
     return "\n".join(rows) + "\n"

@@ -16,7 +16,9 @@ def check_finite(name: str, values: np.ndarray) -> None:
     a = np.asarray(values, dtype=float)
     if not np.all(np.isfinite(a)):
         bad = np.flatnonzero(~np.isfinite(a.ravel()))
-        raise ContractError(f"{name}: non-finite values at indices {bad.tolist()}, expected finite numbers")
+        raise ContractError(
+            f"{name}: non-finite values at indices {bad.tolist()}, expected finite numbers"
+        )
 
 
 def check_shape(name: str, values: np.ndarray, n: int) -> None:
@@ -42,8 +44,12 @@ def validate_joint_state(rec: JointStateRecord) -> None:
         check_finite(f"joint_states.{field}", getattr(rec, field))
 
 
-def validate_joint_command(rec: JointCommandRecord, names: Sequence[str],
-                           effort_limit: np.ndarray | None = None, max_gain: float = 1e5) -> JointCommandRecord:
+def validate_joint_command(
+    rec: JointCommandRecord,
+    names: Sequence[str],
+    effort_limit: np.ndarray | None = None,
+    max_gain: float = 1e5,
+) -> JointCommandRecord:
     """Check a joint command against the model and return it reordered to `names`.
 
     Args:
@@ -66,7 +72,9 @@ def validate_joint_command(rec: JointCommandRecord, names: Sequence[str],
         raise ContractError(f"joint_command gains must be in [0, {max_gain}]; got kp {kp}, kd {kd}")
     tau = rec.tau_ref[idx]
     if effort_limit is not None and np.any(np.abs(tau) > 10 * np.asarray(effort_limit)):
-        raise ContractError(f"joint_command.tau_ref {tau} beyond 10x the torque limits {effort_limit}")
+        raise ContractError(
+            f"joint_command.tau_ref {tau} beyond 10x the torque limits {effort_limit}"
+        )
     return JointCommandRecord(rec.t, tuple(names), rec.q_ref[idx], rec.v_ref[idx], tau, kp, kd)
 
 
@@ -76,8 +84,9 @@ class JointCommandValidator:
     runs to produce its message.
     """
 
-    def __init__(self, names: Sequence[str], effort_limit: np.ndarray | None = None,
-                 max_gain: float = 1e5) -> None:
+    def __init__(
+        self, names: Sequence[str], effort_limit: np.ndarray | None = None, max_gain: float = 1e5
+    ) -> None:
         """Build for the driver's joint `names`, their torque limits (n,) [N m] and the gain cap."""
         self.names = tuple(names)
         self.effort_limit = None if effort_limit is None else np.asarray(effort_limit, dtype=float)
@@ -96,12 +105,19 @@ class JointCommandValidator:
             stacked = np.stack([rec.q_ref, rec.v_ref, rec.tau_ref, rec.kp, rec.kd])
         except ValueError:
             stacked = None
-        if (stacked is not None and stacked.shape == (5, len(rec.names)) and stacked.size
-                and np.isfinite(stacked).all()):
+        if (
+            stacked is not None
+            and stacked.shape == (5, len(rec.names))
+            and stacked.size
+            and np.isfinite(stacked).all()
+        ):
             out = stacked if self._index is None else stacked[:, self._index]
             gains = out[3:]
-            if (gains.min() >= 0.0 and gains.max() <= self.max_gain
-                    and (self._tau_bound is None or (np.abs(out[2]) <= self._tau_bound).all())):
+            if (
+                gains.min() >= 0.0
+                and gains.max() <= self.max_gain
+                and (self._tau_bound is None or (np.abs(out[2]) <= self._tau_bound).all())
+            ):
                 return JointCommandRecord(rec.t, self.names, out[0], out[1], out[2], out[3], out[4])
         return validate_joint_command(rec, self.names, self.effort_limit, self.max_gain)
 

@@ -47,16 +47,35 @@ class ReferenceWire:
     def __init__(self) -> None:
         """Build the template (frame odom, as `conversions.reference_to_ros`)."""
         z3 = np.zeros(3)
-        example = LocomotionReferenceRecord(0.0, z3, z3, z3, z3, np.array([0.0, 0.0, 0.0, 1.0]),
-                                            (FootTarget(), FootTarget()), (True, True))
+        example = LocomotionReferenceRecord(
+            0.0,
+            z3,
+            z3,
+            z3,
+            z3,
+            np.array([0.0, 0.0, 0.0, 1.0]),
+            (FootTarget(), FootTarget()),
+            (True, True),
+        )
         self._template = CdrTemplate(cv.reference_to_ros(example))
 
     def to_cdr(self, r: LocomotionReferenceRecord) -> bytes:
         """The serialized message of `r`."""
-        feet = [np.concatenate((f.pose.position, f.pose.quat, f.velocity, f.acceleration))
-                for f in r.feet]
-        values = np.concatenate((r.p_com, r.v_com, r.a_com, r.p_zmp, r.quat_base, *feet,
-                                 [*r.contact, r.contact_change_in, *r.upcoming_contact]))
+        feet = [
+            np.concatenate((f.pose.position, f.pose.quat, f.velocity, f.acceleration))
+            for f in r.feet
+        ]
+        values = np.concatenate(
+            (
+                r.p_com,
+                r.v_com,
+                r.a_com,
+                r.p_zmp,
+                r.quat_base,
+                *feet,
+                [*r.contact, r.contact_change_in, *r.upcoming_contact],
+            )
+        )
         return self._template.write(values, seconds_to_nanoseconds(r.t))
 
     def from_cdr(self, data: bytes) -> LocomotionReferenceRecord:
@@ -67,13 +86,22 @@ class ReferenceWire:
         v = self._template.read(data)
         if v is None:
             return cv.reference_from_ros(_deserialize(data, "walkman_msgs/msg/LocomotionReference"))
-        feet = tuple(FootTarget(_pose(v[o:o + 7]), v[o + 7:o + 13], v[o + 13:o + 19])
-                     for o in (16, 35))
+        feet = tuple(
+            FootTarget(_pose(v[o : o + 7]), v[o + 7 : o + 13], v[o + 13 : o + 19]) for o in (16, 35)
+        )
         change = float(v[56])
         return LocomotionReferenceRecord(
-            stamp_seconds(data), v[0:3], v[3:6], v[6:9], v[9:12],
-            v[12:16], (feet[0], feet[1]), (bool(v[54]), bool(v[55])), change,
-            (bool(v[57]), bool(v[58])) if math.isfinite(change) else None)
+            stamp_seconds(data),
+            v[0:3],
+            v[3:6],
+            v[6:9],
+            v[9:12],
+            v[12:16],
+            (feet[0], feet[1]),
+            (bool(v[54]), bool(v[55])),
+            change,
+            (bool(v[57]), bool(v[58])) if math.isfinite(change) else None,
+        )
 
 
 class EstimatedStateWire:
@@ -87,9 +115,21 @@ class EstimatedStateWire:
 
     def to_cdr(self, r: EstimatedStateRecord) -> bytes:
         """The serialized message of `r`."""
-        values = np.concatenate((r.base.position, r.base.quat, r.v_base, r.omega_base, r.p_com,
-                                 r.v_com, r.soles[0].position, r.soles[0].quat,
-                                 r.soles[1].position, r.soles[1].quat, r.contact))
+        values = np.concatenate(
+            (
+                r.base.position,
+                r.base.quat,
+                r.v_base,
+                r.omega_base,
+                r.p_com,
+                r.v_com,
+                r.soles[0].position,
+                r.soles[0].quat,
+                r.soles[1].position,
+                r.soles[1].quat,
+                r.contact,
+            )
+        )
         return self._template.write(values, seconds_to_nanoseconds(r.t))
 
     def from_cdr(self, data: bytes) -> EstimatedStateRecord:
@@ -99,10 +139,19 @@ class EstimatedStateWire:
         """
         v = self._template.read(data)
         if v is None:
-            return cv.estimated_state_from_ros(_deserialize(data, "walkman_msgs/msg/EstimatedState"))
+            return cv.estimated_state_from_ros(
+                _deserialize(data, "walkman_msgs/msg/EstimatedState")
+            )
         return EstimatedStateRecord(
-            stamp_seconds(data), _pose(v[0:7]), v[7:10], v[10:13], v[13:16],
-            v[16:19], (_pose(v[19:26]), _pose(v[26:33])), (bool(v[33]), bool(v[34])))
+            stamp_seconds(data),
+            _pose(v[0:7]),
+            v[7:10],
+            v[10:13],
+            v[13:16],
+            v[16:19],
+            (_pose(v[19:26]), _pose(v[26:33])),
+            (bool(v[33]), bool(v[34])),
+        )
 
 
 class DiagnosticsWriter:
@@ -128,11 +177,23 @@ class DiagnosticsWriter:
 
                 return serialize_message(cv.diagnostics_to_ros(r))
             template = self._templates[key] = CdrTemplate(cv.diagnostics_to_ros(r))
-        values = np.concatenate((
-            [r.status, r.dynamics_time, r.assembly_time, r.solve_time, r.qp_iterations],
-            r.task_errors, r.com_position, r.com_desired, r.cop_left, r.cop_right,
-            r.cop_left_desired, r.cop_right_desired, r.zmp_measured, r.zmp_desired,
-            r.wrench_left, r.wrench_right, r.contact))
+        values = np.concatenate(
+            (
+                [r.status, r.dynamics_time, r.assembly_time, r.solve_time, r.qp_iterations],
+                r.task_errors,
+                r.com_position,
+                r.com_desired,
+                r.cop_left,
+                r.cop_right,
+                r.cop_left_desired,
+                r.cop_right_desired,
+                r.zmp_measured,
+                r.zmp_desired,
+                r.wrench_left,
+                r.wrench_right,
+                r.contact,
+            )
+        )
         return template.write(values, seconds_to_nanoseconds(r.t))
 
 

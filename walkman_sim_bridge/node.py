@@ -117,14 +117,17 @@ class SimBridgeNode(Node):
     def _matched(self) -> bool:
         """Readers: /joint_states `expected_subscribers`, others `startup_readers`; a commander."""
         n = self.bridge.expected_subscribers
-        return n == 0 or (self._joint_states.get_subscription_count() >= n
-                          and self._commands.get_publisher_count() >= 1
-                          and not common.unmatched_publishers(self, self.bridge.startup_readers))
+        return n == 0 or (
+            self._joint_states.get_subscription_count() >= n
+            and self._commands.get_publisher_count() >= 1
+            and not common.unmatched_publishers(self, self.bridge.startup_readers)
+        )
 
     def run(self, executor: Any) -> None:
         """Once matched, publish the initial state (again every `startup_republish` s until, in
         lockstep, answered); then tick until `duration` (returns) or shutdown. In lockstep a state
-        left unanswered `startup_republish` s is published again (a best-effort reader lost it)."""
+        left unanswered `startup_republish` s is published again (a best-effort reader lost it).
+        """
         republish = None
         while rclpy.ok() and not (republish and (self._realtime or self._answered())):
             if republish is None and self._matched():
@@ -150,7 +153,8 @@ class SimBridgeNode(Node):
                     if not self._answered() and time.monotonic() - since > bridge.startup_republish:
                         self.get_logger().warning(
                             f"t={self.sim.time:.3f}: no answer for {bridge.startup_republish} s "
-                            "(wall): publishing the state again")
+                            "(wall): publishing the state again"
+                        )
                         self.publish()
                         since = time.monotonic()
             else:
@@ -167,7 +171,8 @@ class SimBridgeNode(Node):
 
 def main(args: list[str] | None = None, node_class: type[SimBridgeNode] | None = None) -> None:
     """Run the bridge (or a subclass driving another simulator) until `duration` (exit 0), Ctrl-C
-    or SIGTERM."""
+    or SIGTERM.
+    """
     rclpy.init(args=args)
     node, journal = None, None
     try:

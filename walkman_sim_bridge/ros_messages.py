@@ -12,10 +12,10 @@ passes rclpy's serializer).
 from __future__ import annotations
 
 import struct
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
-from collections.abc import Callable
 
 from walkman_msgs_py import cdr, topics
 from walkman_msgs_py import conversions as cv
@@ -53,13 +53,19 @@ class SensorMessages:
 
     def __init__(self, readings: SensorReadings, serialize: Callable[[Any], bytes]) -> None:
         """Build the messages from the first readings (names and frames stay) and serialize them
-        with `serialize` (rclpy.serialization.serialize_message)."""
+        with `serialize` (rclpy.serialization.serialize_message).
+        """
         gt, ser = readings.ground_truth, serialize
         self._imu = _Payload(topics.IMU, ser(cv.imu_to_ros(readings.imu)), block=28)
-        self._ft = [_Payload(t, ser(cv.wrench_to_ros(w)), block=6) for t, w in
-                    ((topics.LEFT_FT, readings.ft_left), (topics.RIGHT_FT, readings.ft_right))]
-        self._gt = (_Payload(topics.GROUND_TRUTH, ser(cv.ground_truth_to_ros(gt)), 1, block=85)
-                    if gt is not None else None)
+        self._ft = [
+            _Payload(t, ser(cv.wrench_to_ros(w)), block=6)
+            for t, w in ((topics.LEFT_FT, readings.ft_left), (topics.RIGHT_FT, readings.ft_right))
+        ]
+        self._gt = (
+            _Payload(topics.GROUND_TRUTH, ser(cv.ground_truth_to_ros(gt)), 1, block=85)
+            if gt is not None
+            else None
+        )
         joints = _Payload(topics.JOINT_STATES, ser(cv.joint_state_to_ros(readings.joints)))
         self._q, self._v, self._tau = joints.arrays(cdr.JointStateReader())
         # the controller's inputs first, /joint_states last of them; then /clock and the ground
@@ -83,8 +89,12 @@ class SensorMessages:
         gt = r.ground_truth
         if self._gt is not None and gt is not None:
             d = self._gt.doubles  # position, orientation, cov (36), linear, angular, cov (36)
-            d[0:3], d[3:7], d[43:46], d[46:49] = (gt.p_world_base, gt.quat_world_base, gt.v_base,
-                                                  gt.omega_base)
+            d[0:3], d[3:7], d[43:46], d[46:49] = (
+                gt.p_world_base,
+                gt.quat_world_base,
+                gt.v_base,
+                gt.omega_base,
+            )
 
     def payloads(self) -> list[tuple[Any, bytes]]:
         """(topic, CDR bytes) in publication order."""
@@ -94,8 +104,9 @@ class SensorMessages:
 _READ_COMMAND = cdr.JointCommandReader()
 
 
-def newest_valid_command(msgs: list[Any], validate: JointCommandValidator
-                         ) -> tuple[JointCommandRecord | None, list[str]]:
+def newest_valid_command(
+    msgs: list[Any], validate: JointCommandValidator
+) -> tuple[JointCommandRecord | None, list[str]]:
     """The newest of `msgs` (walkman_msgs/JointCommand, or its CDR bytes) that validates, and why
     the others failed.
 

@@ -120,8 +120,9 @@ class SensorModel:
             body, root, site = self._foot_bodies[side], self._foot_roots[side], self.ft_sites[side]
             # cfrc_ext[body]: (torque about the subtree CoM of the root, force), world axes.
             w = wrench[body] if not xfrc[body].any() else self._without_push(data, body, root)
-            mujoco.mju_transformSpatial(self._w6, w, 1, data.site_xpos[site],
-                                        data.subtree_com[root], data.site_xmat[site])
+            mujoco.mju_transformSpatial(
+                self._w6, w, 1, data.site_xpos[site], data.subtree_com[root], data.site_xmat[site]
+            )
             out[side, :3] = self._w6[3:]
             out[side, 3:] = self._w6[:3]
 

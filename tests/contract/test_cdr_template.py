@@ -7,13 +7,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from rclpy.serialization import deserialize_message, serialize_message
+from test_conversions import _equal, _foot, _pose, _quat, rng  # the round-trip tests' records
 
 from walkman_msgs_py import conversions as cv
 from walkman_msgs_py import records as r
 from walkman_msgs_py.cdr_template import CdrTemplate
 from walkman_msgs_py.wire import DiagnosticsWriter, EstimatedStateWire, ReferenceWire
-
-from test_conversions import _equal, _foot, _pose, _quat, rng  # the round-trip tests' records
 
 pytest.importorskip("walkman_msgs.msg")
 
@@ -26,10 +25,22 @@ def same_message(data: bytes, msg: object) -> bool:
 
 def references() -> list[r.LocomotionReferenceRecord]:
     return [
-        r.LocomotionReferenceRecord(12.345, *[rng.normal(size=3) for _ in range(4)], _quat(),
-                                    (_foot(), _foot()), (True, False), 0.25, (True, True)),
-        r.LocomotionReferenceRecord(0.001, *[rng.normal(size=3) for _ in range(4)], _quat(),
-                                    (_foot(), _foot()), (True, True)),  # no change planned
+        r.LocomotionReferenceRecord(
+            12.345,
+            *[rng.normal(size=3) for _ in range(4)],
+            _quat(),
+            (_foot(), _foot()),
+            (True, False),
+            0.25,
+            (True, True),
+        ),
+        r.LocomotionReferenceRecord(
+            0.001,
+            *[rng.normal(size=3) for _ in range(4)],
+            _quat(),
+            (_foot(), _foot()),
+            (True, True),
+        ),  # no change planned
     ]
 
 
@@ -44,19 +55,40 @@ def test_reference_bytes_and_record_match_the_conversions(index: int) -> None:
 def test_estimated_state_bytes_and_record_match_the_conversions() -> None:
     wire = EstimatedStateWire()
     for _ in range(3):
-        est = r.EstimatedStateRecord(rng.uniform(0, 100), _pose(), *[rng.normal(size=3) for _ in range(4)],
-                                     (_pose(), _pose()), (bool(rng.integers(2)), bool(rng.integers(2))))
+        est = r.EstimatedStateRecord(
+            rng.uniform(0, 100),
+            _pose(),
+            *[rng.normal(size=3) for _ in range(4)],
+            (_pose(), _pose()),
+            (bool(rng.integers(2)), bool(rng.integers(2))),
+        )
         data = wire.to_cdr(est)
         assert same_message(data, cv.estimated_state_to_ros(est))
-        assert _equal(wire.from_cdr(data), cv.estimated_state_from_ros(cv.estimated_state_to_ros(est)))
+        assert _equal(
+            wire.from_cdr(data), cv.estimated_state_from_ros(cv.estimated_state_to_ros(est))
+        )
 
 
 def test_diagnostics_bytes_match_the_conversions_for_every_shape() -> None:
     write = DiagnosticsWriter(max_shapes=2)
-    for k, message in enumerate(["", "holding the initial stance", "QP failed after 12 iterations"]):
-        d = r.WbcDiagnosticsRecord(7.0 + k, k, message, 1e-5, 2e-5, 3e-5, 12 + k, ("com", "posture"),
-                                   rng.normal(size=2), *[rng.normal(size=3) for _ in range(8)],
-                                   rng.normal(size=6), rng.normal(size=6), (True, k == 1))
+    for k, message in enumerate(
+        ["", "holding the initial stance", "QP failed after 12 iterations"]
+    ):
+        d = r.WbcDiagnosticsRecord(
+            7.0 + k,
+            k,
+            message,
+            1e-5,
+            2e-5,
+            3e-5,
+            12 + k,
+            ("com", "posture"),
+            rng.normal(size=2),
+            *[rng.normal(size=3) for _ in range(8)],
+            rng.normal(size=6),
+            rng.normal(size=6),
+            (True, k == 1),
+        )
         assert same_message(write(d), cv.diagnostics_to_ros(d)), message  # 3rd: rclpy's
     assert len(write._templates) == 2
 
@@ -100,8 +132,9 @@ def test_transport_padding_is_read_by_the_template_not_by_rclpy() -> None:
     """Fast DDS delivers a 294-byte EstimatedState as 296 (padded to 4): the template reads it
     (read exactly, every estimate fell back to rclpy, ~0.3 ms of CPU a message)."""
     wire = EstimatedStateWire()
-    est = r.EstimatedStateRecord(3.25, _pose(), *[rng.normal(size=3) for _ in range(4)],
-                                 (_pose(), _pose()), (True, False))
+    est = r.EstimatedStateRecord(
+        3.25, _pose(), *[rng.normal(size=3) for _ in range(4)], (_pose(), _pose()), (True, False)
+    )
     data = wire.to_cdr(est)
     assert len(data) % 4 != 0  # the case the transport pads
     padded = data + bytes(-len(data) % 4)

@@ -26,8 +26,9 @@ def _pose() -> r.Pose:
 
 def _equal(a: object, b: object) -> bool:
     if dataclasses.is_dataclass(a):
-        return type(a) is type(b) and all(_equal(getattr(a, f.name), getattr(b, f.name))
-                                          for f in dataclasses.fields(a))
+        return type(a) is type(b) and all(
+            _equal(getattr(a, f.name), getattr(b, f.name)) for f in dataclasses.fields(a)
+        )
     if isinstance(a, np.ndarray):
         return np.array_equal(a, np.asarray(b))
     if isinstance(a, (tuple, list)):
@@ -40,26 +41,82 @@ def _foot() -> r.FootTarget:
 
 
 CASES = [
-    ("joint_state", r.JointStateRecord(1.25, ("a", "b", "c"), rng.normal(size=3), rng.normal(size=3),
-                                       rng.normal(size=3))),
+    (
+        "joint_state",
+        r.JointStateRecord(
+            1.25, ("a", "b", "c"), rng.normal(size=3), rng.normal(size=3), rng.normal(size=3)
+        ),
+    ),
     ("imu", r.ImuRecord(2.001, _quat(), rng.normal(size=3), rng.normal(size=3))),
     ("wrench", r.WrenchRecord(3.5, frames.LEFT_FT, rng.normal(size=3), rng.normal(size=3))),
-    ("ground_truth", r.GroundTruthRecord(4.0, rng.normal(size=3), _quat(), rng.normal(size=3),
-                                         rng.normal(size=3))),
-    ("joint_command", r.JointCommandRecord(0.003, ("a", "b"), *[rng.normal(size=2) for _ in range(5)])),
+    (
+        "ground_truth",
+        r.GroundTruthRecord(
+            4.0, rng.normal(size=3), _quat(), rng.normal(size=3), rng.normal(size=3)
+        ),
+    ),
+    (
+        "joint_command",
+        r.JointCommandRecord(0.003, ("a", "b"), *[rng.normal(size=2) for _ in range(5)]),
+    ),
     ("velocity_command", r.VelocityCommandRecord(0.3, -0.1, 0.2)),
-    ("reference", r.LocomotionReferenceRecord(5.0, *[rng.normal(size=3) for _ in range(4)], _quat(),
-                                              (_foot(), _foot()), (True, False), 0.25, (True, True))),
-    ("reference:no_change", r.LocomotionReferenceRecord(5.0, *[rng.normal(size=3) for _ in range(4)], _quat(),
-                                                        (_foot(), _foot()), (True, True))),
-    ("estimated_state", r.EstimatedStateRecord(6.0, _pose(), rng.normal(size=3), rng.normal(size=3),
-                                               rng.normal(size=3), rng.normal(size=3), (_pose(), _pose()),
-                                               (False, True))),
-    ("diagnostics", r.WbcDiagnosticsRecord(7.0, r.QP_FAILED, "why", 1e-5, 2e-5, 3e-5, 12, ("com", "posture"),
-                                           rng.normal(size=2), *[rng.normal(size=3) for _ in range(8)],
-                                           rng.normal(size=6), rng.normal(size=6), (True, True))),
-    ("footstep_plan", r.FootstepPlanRecord(0.0, frames.ODOM, (
-        r.FootstepRecord(r.LEFT, _pose(), 0.05, 0.8, 0.2), r.FootstepRecord(r.RIGHT, _pose())))),
+    (
+        "reference",
+        r.LocomotionReferenceRecord(
+            5.0,
+            *[rng.normal(size=3) for _ in range(4)],
+            _quat(),
+            (_foot(), _foot()),
+            (True, False),
+            0.25,
+            (True, True),
+        ),
+    ),
+    (
+        "reference:no_change",
+        r.LocomotionReferenceRecord(
+            5.0, *[rng.normal(size=3) for _ in range(4)], _quat(), (_foot(), _foot()), (True, True)
+        ),
+    ),
+    (
+        "estimated_state",
+        r.EstimatedStateRecord(
+            6.0,
+            _pose(),
+            rng.normal(size=3),
+            rng.normal(size=3),
+            rng.normal(size=3),
+            rng.normal(size=3),
+            (_pose(), _pose()),
+            (False, True),
+        ),
+    ),
+    (
+        "diagnostics",
+        r.WbcDiagnosticsRecord(
+            7.0,
+            r.QP_FAILED,
+            "why",
+            1e-5,
+            2e-5,
+            3e-5,
+            12,
+            ("com", "posture"),
+            rng.normal(size=2),
+            *[rng.normal(size=3) for _ in range(8)],
+            rng.normal(size=6),
+            rng.normal(size=6),
+            (True, True),
+        ),
+    ),
+    (
+        "footstep_plan",
+        r.FootstepPlanRecord(
+            0.0,
+            frames.ODOM,
+            (r.FootstepRecord(r.LEFT, _pose(), 0.05, 0.8, 0.2), r.FootstepRecord(r.RIGHT, _pose())),
+        ),
+    ),
     ("footstep_status", r.FootstepStatusRecord(8.0, r.COMPLETED, 3, r.RIGHT, _pose(), _pose(), "")),
 ]
 

@@ -62,7 +62,9 @@ def test_image_has_no_install_steps_of_its_own() -> None:
 
 def test_image_copies_the_checkout_into_workdir() -> None:
     workdir = [args for keyword, args in DOCKER if keyword == "WORKDIR"]
-    assert workdir and workdir[-1].rstrip("/") == "/opt/walkman", "README mounts results at /opt/walkman/runs"
+    assert workdir and workdir[-1].rstrip("/") == "/opt/walkman", (
+        "README mounts results at /opt/walkman/runs"
+    )
     assert any(keyword == "COPY" and args.split()[0] == "." for keyword, args in DOCKER)
 
 

@@ -12,7 +12,9 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 def test_doc_is_generated_from_the_table() -> None:
     from walkman_msgs_py.interfaces_doc import render
 
-    assert (ROOT / "docs" / "interfaces.md").read_text() == render(), "run python -m walkman_msgs_py.interfaces_doc"
+    assert (ROOT / "docs" / "interfaces.md").read_text() == render(), (
+        "run python -m walkman_msgs_py.interfaces_doc"
+    )
 
 
 def test_doc_holds_the_generated_table() -> None:

@@ -17,7 +17,11 @@ def _algorithm_modules() -> list[str]:
         for path in sorted((ROOT / pkg).rglob("*.py")):
             rel = path.relative_to(ROOT).with_suffix("")
             parts = rel.parts
-            if any(p in ADAPTER_PARTS for p in parts) or parts[-1] in ("node", "cli") or parts[-1].endswith("_node"):
+            if (
+                any(p in ADAPTER_PARTS for p in parts)
+                or parts[-1] in ("node", "cli")
+                or parts[-1].endswith("_node")
+            ):
                 continue
             mods.append(".".join(p for p in parts if p != "__init__"))
     return mods

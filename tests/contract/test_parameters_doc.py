@@ -3,13 +3,12 @@
 from __future__ import annotations
 
 from walkman_locomotion.orchestrator.launch import config_fields
-from walkman_locomotion.tools.parameters_doc import PAGE, render
 from walkman_locomotion.orchestrator.registry import NODE_MODULES
+from walkman_locomotion.tools.parameters_doc import PAGE, render
 
 
 def test_page_is_generated_from_the_configs() -> None:
-    assert PAGE.read_text() == render(), (
-        "run python -m walkman_locomotion.tools.parameters_doc")
+    assert PAGE.read_text() == render(), "run python -m walkman_locomotion.tools.parameters_doc"
 
 
 def test_every_checked_parameter_is_on_the_page_with_a_meaning_for_the_wbc() -> None:

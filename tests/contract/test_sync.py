@@ -10,8 +10,12 @@ from walkman_msgs_py.sync import StateAssembler
 
 def _parts(t: float) -> list:
     js = JointStateRecord(t, ("a",), np.zeros(1), np.zeros(1), np.zeros(1))
-    return [("joint", js), ("imu", ImuRecord(t)), ("ft", (LEFT, WrenchRecord(t, "l"))),
-            ("ft", (RIGHT, WrenchRecord(t, "r")))]
+    return [
+        ("joint", js),
+        ("imu", ImuRecord(t)),
+        ("ft", (LEFT, WrenchRecord(t, "l"))),
+        ("ft", (RIGHT, WrenchRecord(t, "r"))),
+    ]
 
 
 def _feed(a: StateAssembler, parts: list):

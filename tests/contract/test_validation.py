@@ -13,7 +13,9 @@ NAMES = ("a", "b", "c")
 
 
 def _cmd(**over: np.ndarray) -> JointCommandRecord:
-    fields = dict(q_ref=np.zeros(3), v_ref=np.zeros(3), tau_ref=np.ones(3), kp=np.ones(3), kd=np.ones(3))
+    fields = dict(
+        q_ref=np.zeros(3), v_ref=np.zeros(3), tau_ref=np.ones(3), kp=np.ones(3), kd=np.ones(3)
+    )
     fields.update(over)
     return JointCommandRecord(0.0, ("c", "a", "b"), **fields)
 
@@ -24,13 +26,16 @@ def test_valid_command_is_reordered() -> None:
     assert out.tau_ref.tolist() == [1.0, 2.0, 3.0]
 
 
-@pytest.mark.parametrize(("over", "words"), [
-    ({"tau_ref": np.array([np.nan, 0, 0])}, "non-finite"),
-    ({"kp": np.array([np.inf, 0, 0])}, "non-finite"),
-    ({"kd": np.array([-1.0, 0, 0])}, "gains"),
-    ({"q_ref": np.zeros(2)}, "shape"),
-    ({"tau_ref": np.array([1e6, 0, 0])}, "torque limits"),
-])
+@pytest.mark.parametrize(
+    ("over", "words"),
+    [
+        ({"tau_ref": np.array([np.nan, 0, 0])}, "non-finite"),
+        ({"kp": np.array([np.inf, 0, 0])}, "non-finite"),
+        ({"kd": np.array([-1.0, 0, 0])}, "gains"),
+        ({"q_ref": np.zeros(2)}, "shape"),
+        ({"tau_ref": np.array([1e6, 0, 0])}, "torque limits"),
+    ],
+)
 def test_bad_command_rejected(over: dict, words: str) -> None:
     with pytest.raises(ContractError, match=words):
         validate_joint_command(_cmd(**over), NAMES, effort_limit=np.full(3, 100.0))
@@ -56,8 +61,12 @@ def test_fast_validator_agrees_with_the_function() -> None:
     fast, slow = check(good), validate_joint_command(good, NAMES, effort_limit=np.full(3, 100.0))
     for field in ("q_ref", "v_ref", "tau_ref", "kp", "kd"):
         assert np.array_equal(getattr(fast, field), getattr(slow, field))
-    for over in ({"tau_ref": np.array([np.nan, 0, 0])}, {"kd": np.array([-1.0, 0, 0])},
-                 {"q_ref": np.zeros(2)}, {"tau_ref": np.array([1e6, 0, 0])}):
+    for over in (
+        {"tau_ref": np.array([np.nan, 0, 0])},
+        {"kd": np.array([-1.0, 0, 0])},
+        {"q_ref": np.zeros(2)},
+        {"tau_ref": np.array([1e6, 0, 0])},
+    ):
         with pytest.raises(ContractError):
             check(_cmd(**over))
 

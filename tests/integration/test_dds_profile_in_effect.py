@@ -10,10 +10,9 @@ import sys
 from pathlib import Path
 
 import pytest
+from test_replay import group, wait_exit  # noqa: F401 - group: the fixture (private ROS domain)
 
 from walkman_locomotion.orchestrator.processes import NodeSpec
-
-from test_replay import group, wait_exit  # noqa: F401 - group: the fixture (private ROS domain)
 
 pytestmark = [pytest.mark.integration]
 

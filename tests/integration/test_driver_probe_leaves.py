@@ -38,7 +38,10 @@ def subscriptions_seen(domain: int, after: float) -> int:
     """/joint_states subscriptions a new process on `domain` sees after `after` [s] of discovery."""
     out = subprocess.run(
         [sys.executable, "-c", OBSERVER, str(domain), str(after)],
-        capture_output=True, text=True, timeout=60, check=True,
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=True,
     )
     return int(out.stdout.split()[-1])
 

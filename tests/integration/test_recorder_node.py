@@ -20,13 +20,13 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
+from walkman_locomotion.nodes.recorder_node import READY, RecorderNode
 from walkman_locomotion.orchestrator.processes import (
     NodeSpec,
     ProcessGroup,
     allocate_domain_id,
     node_environment,
 )
-from walkman_locomotion.nodes.recorder_node import READY, RecorderNode
 from walkman_locomotion.recording.run_reader import RunRecording, is_complete, recover_mcap
 from walkman_msgs_py import topics
 from walkman_msgs_py.qos import make_publisher, qos_for

@@ -30,8 +30,15 @@ pytestmark = [pytest.mark.integration, pytest.mark.slow]
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 NODES_DIR = pathlib.Path(__file__).parent / "nodes"
-TOPICS = ("/clock", "/joint_states", "/imu", "/l_foot_ft", "/r_foot_ft", "/ground_truth/odom",
-          "/joint_command")
+TOPICS = (
+    "/clock",
+    "/joint_states",
+    "/imu",
+    "/l_foot_ft",
+    "/r_foot_ft",
+    "/ground_truth/odom",
+    "/joint_command",
+)
 
 
 def recorded_stamps(path: pathlib.Path) -> dict[str, list[int]]:
@@ -80,21 +87,27 @@ def test_a_slow_recorder_misses_nothing(
     pytest.importorskip("walkman_msgs.msg")
     registry = dict(NODE_MODULES)
     if recorder == "late_subscriber":
-        monkeypatch.setenv("PYTHONPATH", os.pathsep.join(
-            filter(None, [str(NODES_DIR), os.environ.get("PYTHONPATH")])))
+        monkeypatch.setenv(
+            "PYTHONPATH",
+            os.pathsep.join(filter(None, [str(NODES_DIR), os.environ.get("PYTHONPATH")])),
+        )
         registry[RECORDER] = dataclasses.replace(
             registry[RECORDER], module="walkman_test_late_recorder"
         )
     scenario = dataclasses.replace(load_scenario(ROOT / "scenarios" / "stand.yaml"), duration=2.0)
     out = tmp_path / "run"
     pauser = stop_recorder_for(out, 3.0) if recorder.startswith("stopped_3s") else None
-    summary = run_scenario(scenario, out_dir=out, registry=registry,
-                           journal=recorder.endswith("journaled"))
+    summary = run_scenario(
+        scenario, out_dir=out, registry=registry, journal=recorder.endswith("journaled")
+    )
     if pauser is not None:
         pauser.join(timeout=10.0)
     assert summary["status"] == "ok", summary.get("error")
-    ticks = int(re.search(r"TICKSTATS node=sim_bridge .* n=(\d+)",
-                          (out / "logs" / "sim_bridge.log").read_text()).group(1))
+    ticks = int(
+        re.search(
+            r"TICKSTATS node=sim_bridge .* n=(\d+)", (out / "logs" / "sim_bridge.log").read_text()
+        ).group(1)
+    )
     assert ticks == 2000
     assert_every_tick_recorded(out / "run.mcap", ticks)
 

@@ -27,8 +27,8 @@ from typing import TYPE_CHECKING, TypeVar
 import numpy as np
 import pytest
 
-from walkman_locomotion.recording import mcap_io
 from walkman_locomotion.orchestrator.processes import NodeProcess, NodeSpec, ProcessGroup
+from walkman_locomotion.recording import mcap_io
 from walkman_locomotion.tools.replay import CPU_BOUND_NOTICE
 
 if TYPE_CHECKING:  # tests/cpu_window.py: on the path under pytest, not when run as a script
@@ -41,8 +41,12 @@ DURATION = 2.0  # [s]
 T = TypeVar("T")
 T0 = 10.0  # [s] sim time of the first tick (offsets must be relative to the first message)
 JOINTS = ["LHipLat", "LHipYaw", "LHipSag", "LKneeSag", "LAnkSag", "LAnkLat"]
-TYPES = {"/clock": "rosgraph_msgs/msg/Clock", "/joint_states": "sensor_msgs/msg/JointState",
-         "/cmd_vel": "geometry_msgs/msg/Twist", "/robot_description": "std_msgs/msg/String"}
+TYPES = {
+    "/clock": "rosgraph_msgs/msg/Clock",
+    "/joint_states": "sensor_msgs/msg/JointState",
+    "/cmd_vel": "geometry_msgs/msg/Twist",
+    "/robot_description": "std_msgs/msg/String",
+}
 STAMPED = {"/joint_states"}  # header stamps: logged at them (/clock: at its own time)
 REPLAY = [PY, "-m", "walkman_locomotion.tools.replay"]
 RECORDER_READY = "RECORDER READY"
@@ -50,6 +54,7 @@ WALLREC_READY = "WALLREC READY"
 
 
 # ---------------------------------------------------------------- helper processes (script mode)
+
 
 def _wait_subscribers(publishers: dict, wanted: list[str], timeout: float = 30.0) -> None:
     """Wait until each 'TOPIC[:N]' of `wanted` has N (default 1) matched subscriptions."""
@@ -84,8 +89,10 @@ def publish_main(argv: list[str]) -> int:
     joints = make_publisher(node, topics.JOINT_STATES)
     cmd = make_publisher(node, topics.CMD_VEL)
     desc = make_publisher(node, topics.ROBOT_DESCRIPTION)
-    _wait_subscribers({"/clock": clock, "/joint_states": joints, "/cmd_vel": cmd,
-                       "/robot_description": desc}, args.wait_for)
+    _wait_subscribers(
+        {"/clock": clock, "/joint_states": joints, "/cmd_vel": cmd, "/robot_description": desc},
+        args.wait_for,
+    )
     desc.publish(String(data="<robot name='synthetic'/>"))
     time.sleep(0.5)  # discovery of every endpoint, not only the first
     dt = 1.0 / args.rate
@@ -96,9 +103,12 @@ def publish_main(argv: list[str]) -> int:
             time.sleep(min(start + k * dt - now, 0.01))
         stamp = seconds_to_stamp(T0 + k * dt)
         clock.publish(Clock(clock=stamp))
-        msg = JointState(name=JOINTS, position=[math.sin(0.01 * k + i) for i in range(len(JOINTS))],
-                         velocity=[0.01 * k] * len(JOINTS),
-                         effort=[float(k + i) for i in range(len(JOINTS))])
+        msg = JointState(
+            name=JOINTS,
+            position=[math.sin(0.01 * k + i) for i in range(len(JOINTS))],
+            velocity=[0.01 * k] * len(JOINTS),
+            effort=[float(k + i) for i in range(len(JOINTS))],
+        )
         msg.header.stamp = stamp
         joints.publish(msg)
         if k % 10 == 0:
@@ -112,14 +122,16 @@ def publish_main(argv: list[str]) -> int:
     return 0
 
 
-def _receive_time_writer(writer: mcap_io.RawWriter, name: str, type_name: str,
-                         schema: bytes) -> Callable[[bytes, dict], None]:
+def _receive_time_writer(
+    writer: mcap_io.RawWriter, name: str, type_name: str, schema: bytes
+) -> Callable[[bytes, dict], None]:
     """A raw subscription callback that logs each message at the middleware's receive time.
 
     As rosbag2 does: the time the DDS reader received the sample, not the time this Python process
     got round to it (a busy 2-core machine keeps the callback waiting up to tens of ms, and that
     delay is this recorder's, not the replay's).
     """
+
     def callback(data: bytes, info: dict) -> None:
         t = info.get("received_timestamp") or time.time_ns()
         writer.write(mcap_io.RawMessage(name, type_name, t, t, data, schema))
@@ -148,12 +160,19 @@ def wallrec_main(argv: list[str]) -> int:
         schema = schemas.schema_text(type_name).encode()
         profile = qos_for_topic(name)
         latched = profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
-        qos = QoSProfile(depth=1 if latched else 1000, reliability=profile.reliability,
-                         durability=profile.durability)
+        qos = QoSProfile(
+            depth=1 if latched else 1000,
+            reliability=profile.reliability,
+            durability=profile.durability,
+        )
 
-        node.create_subscription(message_class(type_name), name,
-                                 _receive_time_writer(writer, name, type_name, schema), qos,
-                                 raw=True)
+        node.create_subscription(
+            message_class(type_name),
+            name,
+            _receive_time_writer(writer, name, type_name, schema),
+            qos,
+            raw=True,
+        )
     print(WALLREC_READY, flush=True)
     executor = rclpy.executors.SingleThreadedExecutor()
     executor.add_node(node)
@@ -219,8 +238,16 @@ def wait_exit(node: NodeProcess, timeout: float) -> int:
 
 def recorder_spec(name: str, out: Path) -> NodeSpec:
     """The project's recorder node writing `out`."""
-    argv = [PY, "-m", "walkman_locomotion.nodes.recorder_node", "--ros-args",
-            "-r", f"__node:={name}", "-p", f"output:={out}"]
+    argv = [
+        PY,
+        "-m",
+        "walkman_locomotion.nodes.recorder_node",
+        "--ros-args",
+        "-r",
+        f"__node:={name}",
+        "-p",
+        f"output:={out}",
+    ]
     return NodeSpec(name, argv, ready_line=RECORDER_READY, death_signal=signal.SIGTERM)
 
 
@@ -272,14 +299,16 @@ def pace(expected: np.ndarray, measured: np.ndarray) -> float:
     """
     n = len(expected)
     half = n // 2
-    elapsed = measured[half:] - measured[:n - half], expected[half:] - expected[:n - half]
+    elapsed = measured[half:] - measured[: n - half], expected[half:] - expected[: n - half]
     return float(np.median(elapsed[0] / elapsed[1]))
 
 
 def timing_summary(errors: np.ndarray) -> str:
     """'median x ms, p95 y ms, max z ms'."""
-    return (f"median {np.median(errors) * 1e3:.2f} ms, "
-            f"p95 {np.percentile(errors, 95) * 1e3:.2f} ms, max {errors.max() * 1e3:.2f} ms")
+    return (
+        f"median {np.median(errors) * 1e3:.2f} ms, "
+        f"p95 {np.percentile(errors, 95) * 1e3:.2f} ms, max {errors.max() * 1e3:.2f} ms"
+    )
 
 
 def timing_passes(errors: np.ndarray, tolerance: float = 5e-3) -> bool:
@@ -304,8 +333,9 @@ class Attempt:
         return "; ".join(([str(self.cpu)] if self.cpu else []) + done[-1:])
 
 
-def judged_after_one_stall(replay_once: Callable[[int], tuple[T, str]],
-                           on_pace: Callable[[T], bool]) -> tuple[T, Attempt]:
+def judged_after_one_stall(
+    replay_once: Callable[[int], tuple[T, str]], on_pace: Callable[[T], bool]
+) -> tuple[T, Attempt]:
     """`replay_once(attempt)` -> (result, its log tail); a second replay if the first is off pace.
 
     On this 2-core VM a replay now and then meets one middleware stall (a publish call blocked
@@ -324,8 +354,9 @@ def judged_after_one_stall(replay_once: Callable[[int], tuple[T, str]],
     raise AssertionError("unreachable")
 
 
-def check_timing(errors: np.ndarray, label: str, tolerance: float = 5e-3,
-                 attempt: Attempt | None = None) -> None:
+def check_timing(
+    errors: np.ndarray, label: str, tolerance: float = 5e-3, attempt: Attempt | None = None
+) -> None:
     """95 % of the messages within `tolerance` of their due offset, the median within 1 ms.
 
     p95, not the max: a busy 2-core machine stalls a process now and then. When the check fails on
@@ -353,10 +384,12 @@ def clock_value(raw: mcap_io.RawMessage) -> float:
 
 # ---------------------------------------------------------------- tests
 
+
 @pytest.mark.integration
 @pytest.mark.slow
-def test_replay_republishes_bytes_counts_and_clock_timing(loopback_group: ProcessGroup,
-                                                          tmp_path: Path) -> None:
+def test_replay_republishes_bytes_counts_and_clock_timing(
+    loopback_group: ProcessGroup, tmp_path: Path
+) -> None:
     group = loopback_group
     original = tmp_path / "run.mcap"
     record_synthetic_run(group, original)
@@ -372,8 +405,12 @@ def test_replay_republishes_bytes_counts_and_clock_timing(loopback_group: Proces
         wall = tmp_path / f"replayed_wall{attempt}.mcap"
         recorder = group.start(recorder_spec(f"recorder{attempt + 1}", again))
         wallrec = group.start(wallrec_spec(wall, list(TYPES)))
-        replay = group.start(NodeSpec(f"replay{attempt}", [
-            *REPLAY, str(original), "--wait-for", *TYPES, "--subscribers", "2"]))
+        replay = group.start(
+            NodeSpec(
+                f"replay{attempt}",
+                [*REPLAY, str(original), "--wait-for", *TYPES, "--subscribers", "2"],
+            )
+        )
         assert wait_exit(replay, 60.0) == 0, replay.tail()
         assert "done:" in replay.tail()
         assert recorder.stop() == 0 and wallrec.stop() == 0
@@ -400,23 +437,28 @@ def test_replay_republishes_bytes_counts_and_clock_timing(loopback_group: Proces
         return (np.abs(lags - np.median(lags)), timing_errors(expected, measured)), replay.tail(3)
 
     (after, errors), attempt = judged_after_one_stall(
-        replay_once, lambda timing: timing_passes(timing[0]) and timing_passes(timing[1]))
+        replay_once, lambda timing: timing_passes(timing[0]) and timing_passes(timing[1])
+    )
     check_timing(after, "/joint_states after its /clock", attempt=attempt)
     check_timing(errors, "clock-timeline", attempt=attempt)
 
 
 @pytest.mark.integration
 @pytest.mark.slow
-def test_replay_window_rate_and_topic_selection_on_log_timeline(loopback_group: ProcessGroup,
-                                                                tmp_path: Path) -> None:
+def test_replay_window_rate_and_topic_selection_on_log_timeline(
+    loopback_group: ProcessGroup, tmp_path: Path
+) -> None:
     """A rosbag2-like file (log time = receive time): topic selection, window, rate, log time."""
     group = loopback_group
     original = tmp_path / "wall_run.mcap"
     record_synthetic_run(group, original, wall=True)
     first, _ = mcap_io.time_range(original)
     selected = mcap_io.iter_raw(original, ["/joint_states", "/clock", "/robot_description"])
-    window = [m for m in selected
-              if first + 0.8e9 <= m.log_time < first + 1.8e9 or m.topic == "/robot_description"]
+    window = [
+        m
+        for m in selected
+        if first + 0.8e9 <= m.log_time < first + 1.8e9 or m.topic == "/robot_description"
+    ]
     assert window[0].topic == "/robot_description"  # latched: sent at the start although before it
 
     sent = [m for m in window if m.topic == "/joint_states"]
@@ -425,17 +467,36 @@ def test_replay_window_rate_and_topic_selection_on_log_timeline(loopback_group: 
     def replay_once(attempt: int) -> tuple[np.ndarray, str]:
         wall = tmp_path / f"replayed_wall{attempt}.mcap"
         wallrec = group.start(wallrec_spec(wall, list(TYPES)))
-        replay = group.start(NodeSpec(f"replay{attempt}", [
-            *REPLAY, str(original), "--topics", "/joint_states", "/robot_description", "--start",
-            "0.8", "--end", "1.8", "--rate", "0.5", "--timeline", "log", "--wait-for",
-            "/joint_states"]))
+        replay = group.start(
+            NodeSpec(
+                f"replay{attempt}",
+                [
+                    *REPLAY,
+                    str(original),
+                    "--topics",
+                    "/joint_states",
+                    "/robot_description",
+                    "--start",
+                    "0.8",
+                    "--end",
+                    "1.8",
+                    "--rate",
+                    "0.5",
+                    "--timeline",
+                    "log",
+                    "--wait-for",
+                    "/joint_states",
+                ],
+            )
+        )
         assert wait_exit(replay, 60.0) == 0, replay.tail()
         assert wallrec.stop() == 0
         received = by_topic(wall)
         assert "/cmd_vel" not in received  # not selected
         for topic in ("/joint_states", "/clock", "/robot_description"):  # /clock: by default
-            assert [m.data for m in received[topic]] == [m.data for m in window
-                                                         if m.topic == topic], topic
+            assert [m.data for m in received[topic]] == [
+                m.data for m in window if m.topic == topic
+            ], topic
         measured = np.array([m.log_time * 1e-9 for m in received["/joint_states"]])
         errors = timing_errors(expected, measured)
         print(f"log-timeline at rate 0.5 offset error: {timing_summary(errors)}")

@@ -31,8 +31,8 @@ from test_replay import (  # noqa: F401 - group: the fixture (private ROS domain
     wallrec_spec,
 )
 
-from walkman_locomotion.recording import mcap_io
 from walkman_locomotion.orchestrator.processes import NodeSpec
+from walkman_locomotion.recording import mcap_io
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow]
 
@@ -80,9 +80,14 @@ def write_bag(bag: Path, seconds: float) -> dict[str, list[tuple[int, object]]]:
                 ),
             )
             if k % 10 == 0:
-                put("/cmd_vel", log_time + 40_000,
-                    Twist(linear=Vector3(x=0.001 * k, y=0.0, z=0.0),
-                          angular=Vector3(x=0.0, y=0.0, z=-0.002 * k)))
+                put(
+                    "/cmd_vel",
+                    log_time + 40_000,
+                    Twist(
+                        linear=Vector3(x=0.001 * k, y=0.0, z=0.0),
+                        angular=Vector3(x=0.0, y=0.0, z=-0.002 * k),
+                    ),
+                )
     return written
 
 
@@ -110,11 +115,17 @@ def test_replays_a_bag_written_by_rosbags(group, tmp_path: Path) -> None:
     n = int(round(seconds * RATE))
 
     def replay_once(attempt: int) -> tuple[tuple[Path, Path, bool], str]:
-        again, wall = tmp_path / f"replayed{attempt}.mcap", tmp_path / f"replayed_wall{attempt}.mcap"
+        again, wall = (
+            tmp_path / f"replayed{attempt}.mcap",
+            tmp_path / f"replayed_wall{attempt}.mcap",
+        )
         recorder = group.start(recorder_spec(f"recorder{attempt}", again))
         wallrec = group.start(wallrec_spec(wall, list(TYPES)))
-        replay = group.start(NodeSpec(f"replay{attempt}", [*REPLAY, str(path), "--wait-for",
-                                                           *TYPES, "--subscribers", "2"]))
+        replay = group.start(
+            NodeSpec(
+                f"replay{attempt}", [*REPLAY, str(path), "--wait-for", *TYPES, "--subscribers", "2"]
+            )
+        )
         assert wait_exit(replay, 60.0) == 0, replay.tail()
         assert f"done: {2 * n + n // 10 + 1} messages" in replay.tail(), replay.tail()
         assert recorder.stop() == 0 and wallrec.stop() == 0
@@ -133,7 +144,9 @@ def test_replays_a_bag_written_by_rosbags(group, tmp_path: Path) -> None:
         assert {t: len(v) for t, v in recorded.items()} == {t: len(v) for t, v in written.items()}
         for topic, messages in original.items():  # the bytes rosbags wrote, untouched
             assert same_payloads([m.data for m in recorded[topic]], [m.data for m in messages]), (
-                name, topic)
+                name,
+                topic,
+            )
 
     # rclpy decodes what rosbags serialized into the same values
     decoded: dict[str, list] = {}
@@ -142,8 +155,10 @@ def test_replays_a_bag_written_by_rosbags(group, tmp_path: Path) -> None:
     assert decoded["/robot_description"][0].data == "<robot name='from_rosbags'/>"
     for (_, sent), got in zip(written["/joint_states"], decoded["/joint_states"], strict=True):
         assert list(got.name) == JOINTS
-        assert (got.header.stamp.sec, got.header.stamp.nanosec) == (sent.header.stamp.sec,
-                                                                    sent.header.stamp.nanosec)
+        assert (got.header.stamp.sec, got.header.stamp.nanosec) == (
+            sent.header.stamp.sec,
+            sent.header.stamp.nanosec,
+        )
         np.testing.assert_array_equal(np.asarray(got.position), sent.position)
         np.testing.assert_array_equal(np.asarray(got.effort), sent.effort)
     for (_, sent), got in zip(written["/cmd_vel"], decoded["/cmd_vel"], strict=True):
@@ -167,8 +182,13 @@ def test_loop_replays_the_whole_file_again_until_interrupted(group, tmp_path: Pa
     wall = tmp_path / "looped_wall.mcap"
     wallrec = group.start(wallrec_spec(wall, list(TYPES)))
     walkman_replay = [PY, "-m", "walkman_locomotion.orchestrator.cli", "replay"]  # the CLI
-    replay = group.start(NodeSpec("replay", [*walkman_replay, str(path), "--loop", "--wait-for",
-                                             *TYPES], sigint_timeout=10.0))
+    replay = group.start(
+        NodeSpec(
+            "replay",
+            [*walkman_replay, str(path), "--loop", "--wait-for", *TYPES],
+            sigint_timeout=10.0,
+        )
+    )
     deadline = time.monotonic() + 60.0
     while "(clock timeline, rate 1)" not in replay.tail(40):  # the CLI logs it once matched
         assert replay.exit_code() is None, replay.tail()
@@ -201,8 +221,9 @@ def test_loop_replays_the_whole_file_again_until_interrupted(group, tmp_path: Pa
     # Passes between two restarts; the first pass's arrival times show discovery, not pacing (its
     # reliable samples reach a late-matched reader in one burst).
     assert len(starts) >= 2, f"{len(starts) + 1} passes seen: too few whole ones to judge pacing"
-    spans = np.array([arrival[b - 1] - arrival[a] for a, b in zip(starts[:-1], starts[1:],
-                                                                    strict=True)])
+    spans = np.array(
+        [arrival[b - 1] - arrival[a] for a, b in zip(starts[:-1], starts[1:], strict=True)]
+    )
     # each pass paced; one may meet a middleware stall (~0.33 s on this VM, see test_replay)
     off = np.abs(spans - (seconds - 1 / RATE)) > 0.1
     assert off.sum() <= (1 if len(spans) >= 3 else 0), f"passes took {np.round(spans, 3)} s"

@@ -20,10 +20,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-from walkman_locomotion.recording import mcap_io
-from walkman_locomotion.orchestrator.processes import NodeSpec
-
 from test_replay import (  # noqa: F401 - loopback_group: the fixture (private ROS domain, UDP)
     PY,
     by_topic,
@@ -36,6 +32,9 @@ from test_replay import (  # noqa: F401 - loopback_group: the fixture (private R
     wait_exit,
     wallrec_spec,
 )
+
+from walkman_locomotion.orchestrator.processes import NodeSpec
+from walkman_locomotion.recording import mcap_io
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow]
 
@@ -56,22 +55,40 @@ def stand_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def test_a_walkman_run_replays_into_the_same_recording(
-    stand_run: Path, loopback_group, tmp_path: Path  # noqa: F811
+    stand_run: Path,
+    loopback_group,
+    tmp_path: Path,  # noqa: F811
 ) -> None:
     group = loopback_group
     original = by_topic(stand_run)
     topics = sorted(original)
-    sent_clock = np.array([mcap_io.stamp_ns(m)
-                           for _, m in mcap_io.iter_decoded(stand_run, ["/clock"])])
+    sent_clock = np.array(
+        [mcap_io.stamp_ns(m) for _, m in mcap_io.iter_decoded(stand_run, ["/clock"])]
+    )
 
     def replay_once(attempt: int) -> tuple[np.ndarray, str]:
         again, wall = tmp_path / f"again{attempt}.mcap", tmp_path / f"wall{attempt}.mcap"
         spec = recorder_spec(f"recorder{attempt}", again)
         recorder = group.start(dataclasses.replace(spec, argv=[*spec.argv, "-p", "tf.rate:=0.0"]))
         wallrec = group.start(wallrec_spec(wall, ["/clock"]))
-        replay = group.start(NodeSpec(f"replay{attempt}", [
-            PY, "-m", "walkman_locomotion.orchestrator.cli", "replay", str(stand_run),
-            "--wait-for", "/clock", "--subscribers", "2", "--delay", "1.0"]))
+        replay = group.start(
+            NodeSpec(
+                f"replay{attempt}",
+                [
+                    PY,
+                    "-m",
+                    "walkman_locomotion.orchestrator.cli",
+                    "replay",
+                    str(stand_run),
+                    "--wait-for",
+                    "/clock",
+                    "--subscribers",
+                    "2",
+                    "--delay",
+                    "1.0",
+                ],
+            )
+        )
         assert wait_exit(replay, 120.0) == 0, replay.tail()
         assert recorder.stop() == 0, recorder.tail()
         assert wallrec.stop() == 0, wallrec.tail()
@@ -90,7 +107,9 @@ def test_a_walkman_run_replays_into_the_same_recording(
             got = [m.data for m in replayed[topic]]
             assert len(got) == len(sent), f"{topic}: {len(got)} of {len(sent)} replayed"
             assert got == sent, f"{topic}: payloads differ"  # both came through DDS: same bytes
-            assert [m.schema for m in replayed[topic]][:1] == [m.schema for m in original[topic]][:1]
+            assert [m.schema for m in replayed[topic]][:1] == [m.schema for m in original[topic]][
+                :1
+            ]
         assert len(original["/joint_command"]) >= 1000  # a real 1 kHz run, every tick answered
 
         clock = np.array([mcap_io.stamp_ns(m) for _, m in mcap_io.iter_decoded(wall, ["/clock"])])

@@ -29,15 +29,16 @@ from test_replay import (
     wait_exit,
 )
 
+from walkman_locomotion.orchestrator.processes import NodeSpec, ProcessGroup
 from walkman_locomotion.recording import mcap_io
 from walkman_locomotion.tools import rerun
-from walkman_locomotion.orchestrator.processes import NodeSpec, ProcessGroup
 
 OUTPUT = "/scaled_joint_states"
 KEY = "test_rerun"
 
 
 # ------------------------------------------------------------ the node under test (-m test_rerun)
+
 
 def gain_node_main() -> None:
     """Run the gain node: /joint_states x gain -> /scaled_joint_states (same header)."""
@@ -62,9 +63,15 @@ def gain_node_main() -> None:
 
         def on_state(self, msg: JointState) -> None:
             g = self.gain
-            self.publisher.publish(JointState(
-                header=msg.header, name=msg.name, position=[g * x for x in msg.position],
-                velocity=[g * x for x in msg.velocity], effort=[g * x for x in msg.effort]))
+            self.publisher.publish(
+                JointState(
+                    header=msg.header,
+                    name=msg.name,
+                    position=[g * x for x in msg.position],
+                    velocity=[g * x for x in msg.velocity],
+                    effort=[g * x for x in msg.effort],
+                )
+            )
 
     del rclpy
     run_node(GainNode)
@@ -78,6 +85,7 @@ def group(tmp_path: Path) -> Iterator[ProcessGroup]:
 
 
 # ---------------------------------------------------------------- fast tests (no processes)
+
 
 def test_table_outputs_come_from_the_publisher_column() -> None:
     assert rerun.table_outputs("standing_controller") == ["/joint_command"]
@@ -136,8 +144,11 @@ def test_compare_matches_unstamped_messages_by_order_and_nan_equals_nan(tmp_path
                 msg = Twist()
                 msg.linear.x = k + dx
                 msg.angular.z = float("nan")
-                writer.write(mcap_io.RawMessage(topic, "geometry_msgs/msg/Twist", k, k,
-                                                serialize_message(msg), schema))
+                writer.write(
+                    mcap_io.RawMessage(
+                        topic, "geometry_msgs/msg/Twist", k, k, serialize_message(msg), schema
+                    )
+                )
     diff = rerun.compare(path, "/cmd", path, "/rerun/cmd")
     assert (diff.old, diff.new, diff.matched, diff.matched_by) == (4, 4, 4, "order")
     assert diff.max_abs == 1.5 and diff.worst == "linear.x"
@@ -150,13 +161,18 @@ def test_compare_matches_unstamped_messages_by_order_and_nan_equals_nan(tmp_path
 
 def test_walkman_cli_wires_replay_and_rerun() -> None:
     for command in ("replay", "rerun"):
-        done = subprocess.run([PY, "-m", "walkman_locomotion.orchestrator.cli", command, "--help"],
-                              capture_output=True, text=True, timeout=60)
+        done = subprocess.run(
+            [PY, "-m", "walkman_locomotion.orchestrator.cli", command, "--help"],
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
         assert done.returncode == 0, done.stderr
         assert f"usage: walkman {command}" in done.stdout
 
 
 # ---------------------------------------------------------------- the re-run over DDS
+
 
 def record_gain_run(group: ProcessGroup, run_dir: Path) -> Path:
     """Record the synthetic run with the gain node at gain 1 (in the orchestrator's run layout)."""
@@ -164,8 +180,15 @@ def record_gain_run(group: ProcessGroup, run_dir: Path) -> Path:
     params.parent.mkdir(parents=True)
     # startup_readers 1, as the orchestrator sets it: the gain node is READY only once the
     # recorder has matched its output (else its first answers are lost: CI saw 433 of 1000)
-    params.write_text(yaml.safe_dump({f"/{KEY}": {"ros__parameters": {
-        "gain": 1.0, "use_sim_time": True, "startup_readers": 1}}}))
+    params.write_text(
+        yaml.safe_dump(
+            {
+                f"/{KEY}": {
+                    "ros__parameters": {"gain": 1.0, "use_sim_time": True, "startup_readers": 1}
+                }
+            }
+        )
+    )
     out = run_dir / "run.mcap"
     recorder = group.start(recorder_spec("recorder", out))
     argv = [PY, "-m", KEY, "--ros-args", "-r", f"__node:={KEY}", "--params-file", str(params)]
@@ -174,8 +197,9 @@ def record_gain_run(group: ProcessGroup, run_dir: Path) -> Path:
     while f"recording discovered topic {OUTPUT}" not in recorder.tail(40):
         assert time.monotonic() < deadline, recorder.tail()
         time.sleep(0.1)
-    publisher = group.start(publisher_spec("/joint_states:2", "/clock", "/cmd_vel",
-                                           "/robot_description"))
+    publisher = group.start(
+        publisher_spec("/joint_states:2", "/clock", "/cmd_vel", "/robot_description")
+    )
     assert wait_exit(publisher, 60.0) == 0, publisher.tail()
     time.sleep(0.5)  # the gain node's last answers
     group.nodes[KEY].stop()
@@ -189,8 +213,9 @@ LOCKSTEP = ["--mode", "lockstep", "--lockstep-topic", OUTPUT]
 @pytest.mark.integration
 @pytest.mark.slow
 @pytest.mark.parametrize("mode", [[], LOCKSTEP], ids=["timed", "lockstep"])
-def test_rerun_with_double_gain_doubles_outputs(group: ProcessGroup, tmp_path: Path,
-                                                mode: list[str]) -> None:
+def test_rerun_with_double_gain_doubles_outputs(
+    group: ProcessGroup, tmp_path: Path, mode: list[str]
+) -> None:
     original = record_gain_run(group, tmp_path / "run")
     recorded = by_topic(original)
     n = int(round(RATE * DURATION))
@@ -198,8 +223,20 @@ def test_rerun_with_double_gain_doubles_outputs(group: ProcessGroup, tmp_path: P
     assert len(recorded[OUTPUT]) >= 0.5 * n  # the original gain node may drop some under load
 
     out = tmp_path / "rerun.mcap"
-    argv = [PY, "-m", "walkman_locomotion.orchestrator.cli", "rerun", str(original), "--node", KEY,
-            "--set", "gain=2", "--out", str(out), *mode]
+    argv = [
+        PY,
+        "-m",
+        "walkman_locomotion.orchestrator.cli",
+        "rerun",
+        str(original),
+        "--node",
+        KEY,
+        "--set",
+        "gain=2",
+        "--out",
+        str(out),
+        *mode,
+    ]
     cli = group.start(NodeSpec("rerun", argv, sigint_timeout=10.0))
     assert wait_exit(cli, 120.0) == 0, cli.tail(40)
     printed = cli.tail(40)

@@ -51,8 +51,19 @@ def test_rerun_standing_controller_with_double_kp(stand_run: Path, tmp_path: Pat
     run_params = params["/standing_controller"]["ros__parameters"]
     assert run_params.get("kp", StandingConfig().kp) == KP_RUN
     out = tmp_path / "rerun.mcap"
-    cmd = [sys.executable, "-m", "walkman_locomotion.orchestrator.cli", "rerun", str(original),
-           "--node", "standing_controller", "--set", f"kp={KP_NEW:g}", "--out", str(out)]
+    cmd = [
+        sys.executable,
+        "-m",
+        "walkman_locomotion.orchestrator.cli",
+        "rerun",
+        str(original),
+        "--node",
+        "standing_controller",
+        "--set",
+        f"kp={KP_NEW:g}",
+        "--out",
+        str(out),
+    ]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     printed = done.stdout + done.stderr
     assert done.returncode == 0, printed[-4000:]
@@ -84,8 +95,12 @@ def test_rerun_standing_controller_with_double_kp(stand_run: Path, tmp_path: Pat
 
     # the printed difference: only kp differs, by 600 everywhere
     diff = rerun.compare(original, TOPIC, out, NEW_TOPIC)
-    assert (diff.old, diff.new, diff.matched, diff.matched_by) == (len(old), len(new), len(new),
-                                                                  "stamp")
+    assert (diff.old, diff.new, diff.matched, diff.matched_by) == (
+        len(old),
+        len(new),
+        len(new),
+        "stamp",
+    )
     changed = {k: v for k, v in diff.fields.items() if v[1] > 1e-9}
     assert set(changed) == {"kp"} and changed["kp"] == pytest.approx((600.0, 600.0))
     assert diff.worst.startswith("kp[") and diff.max_abs == pytest.approx(600.0)

@@ -197,11 +197,24 @@ def run_driver_contract(driver_cmd: str, basetemp: Path) -> dict[str, tuple[str,
     junit = basetemp / "contract.xml"
     result = subprocess.run(
         [
-            sys.executable, "-m", "pytest", "-q", "-rs", "-p", "no:cacheprovider",
-            str(ROOT / "tests/contract/driver"), "--driver-cmd", driver_cmd,
-            "--basetemp", str(basetemp / "contract"), f"--junitxml={junit}",
+            sys.executable,
+            "-m",
+            "pytest",
+            "-q",
+            "-rs",
+            "-p",
+            "no:cacheprovider",
+            str(ROOT / "tests/contract/driver"),
+            "--driver-cmd",
+            driver_cmd,
+            "--basetemp",
+            str(basetemp / "contract"),
+            f"--junitxml={junit}",
         ],
-        cwd=ROOT, capture_output=True, text=True, timeout=900,
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=900,
         # UDP loopback, no shared memory: the suite's killed nodes leave shared-memory listeners
         # that stall a writer ~334 ms (the driver then damps: CI saw it once), a middleware
         # matter, not the driver's (tests/fastdds_udp_profile.xml)
@@ -232,16 +245,24 @@ def run_driver_contract(driver_cmd: str, basetemp: Path) -> dict[str, tuple[str,
 # while the probe's own answers were measured late. The shared 2 s window (8 tests) or the start-up
 # may not be skipped: then the driver was not judged.
 CONTRACT_TESTS = {
-    "test_publishes_contract_topics_with_types_and_qos", "test_every_tick_is_published_once",
-    "test_realtime_rate", "test_frames", "test_one_stamp_per_tick",
-    "test_joint_names_match_description", "test_imu_reads_gravity_at_rest",
-    "test_ft_normal_forces_carry_the_robot", "test_measured_torque_follows_the_joint_law",
-    "test_a_command_changes_the_motion", "test_malformed_commands_are_rejected_while_standing",
-    "test_command_loss_means_damping", "test_sigint_stops_the_driver_cleanly",
+    "test_publishes_contract_topics_with_types_and_qos",
+    "test_every_tick_is_published_once",
+    "test_realtime_rate",
+    "test_frames",
+    "test_one_stamp_per_tick",
+    "test_joint_names_match_description",
+    "test_imu_reads_gravity_at_rest",
+    "test_ft_normal_forces_carry_the_robot",
+    "test_measured_torque_follows_the_joint_law",
+    "test_a_command_changes_the_motion",
+    "test_malformed_commands_are_rejected_while_standing",
+    "test_command_loss_means_damping",
+    "test_sigint_stops_the_driver_cleanly",
     "test_no_valid_command_means_damping",
 }
 LOAD_SKIPPABLE = {
-    "test_realtime_rate", "test_a_command_changes_the_motion",
+    "test_realtime_rate",
+    "test_a_command_changes_the_motion",
     "test_malformed_commands_are_rejected_while_standing",
 }
 MAX_LOAD_SKIPS = 2
@@ -273,8 +294,8 @@ def test_stand_scenario_on_the_rigid_body_driver(tmp_path: Path) -> None:
     its report renders."""
     pytest.importorskip("walkman_msgs.msg")
     from walkman_locomotion.orchestrator.run import run_scenario
-    from walkman_locomotion.tools.report.report import write_report
     from walkman_locomotion.scenario.loader import load_scenario
+    from walkman_locomotion.tools.report.report import write_report
 
     scenario = load_scenario(ROOT / "scenarios" / "stand_rigid_body.yaml")
     scenario = dataclasses.replace(scenario, duration=2.0)

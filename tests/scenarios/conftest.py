@@ -17,15 +17,27 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 WALL_LIMIT = 3000.0  # [s] per scenario run: CI machines ran the walking graph at RTF 0.01-0.03
 
 
-def run_scenario_cli(name: str, out: pathlib.Path, wall_limit: float = WALL_LIMIT
-                     ) -> tuple[int, dict, str]:
+def run_scenario_cli(
+    name: str, out: pathlib.Path, wall_limit: float = WALL_LIMIT
+) -> tuple[int, dict, str]:
     """`walkman run scenarios/NAME.yaml --out OUT --timeout WALL_LIMIT`; returns (exit code,
     summary, output tail)."""
-    cmd = [sys.executable, "-m", "walkman_locomotion.orchestrator.cli", "run",
-           str(ROOT / "scenarios" / f"{name}.yaml"), "--out", str(out), "--quiet", "--no-report",
-           "--timeout", str(wall_limit)]
-    result = subprocess.run(cmd, capture_output=True, text=True, timeout=wall_limit + 120.0,
-                            cwd=ROOT)
+    cmd = [
+        sys.executable,
+        "-m",
+        "walkman_locomotion.orchestrator.cli",
+        "run",
+        str(ROOT / "scenarios" / f"{name}.yaml"),
+        "--out",
+        str(out),
+        "--quiet",
+        "--no-report",
+        "--timeout",
+        str(wall_limit),
+    ]
+    result = subprocess.run(
+        cmd, capture_output=True, text=True, timeout=wall_limit + 120.0, cwd=ROOT
+    )
     summary_path = out / "summary.json"
     summary = json.loads(summary_path.read_text()) if summary_path.exists() else {}
     return result.returncode, summary, (result.stdout + result.stderr)[-4000:]
@@ -87,10 +99,12 @@ def failing():
 
 def failed_criteria(summary: dict) -> list[str]:
     """One line per failing criterion (or the fall), for assertion messages."""
-    lines = [f"{c['metric']} {c.get('args', {})} = {c.get('value')} (min {c.get('min')}, max {c.get('max')})"
-             f"{' error: ' + c['error'] if c.get('error') else ''}"
-             for c in summary.get("criteria", []) if not c.get("passed")]
+    lines = [
+        f"{c['metric']} {c.get('args', {})} = {c.get('value')} (min {c.get('min')}, max {c.get('max')})"
+        f"{' error: ' + c['error'] if c.get('error') else ''}"
+        for c in summary.get("criteria", [])
+        if not c.get("passed")
+    ]
     if summary.get("fell", {}).get("value"):
         lines.append(f"fell at t = {summary['fell'].get('t')}")
     return lines
-

@@ -88,6 +88,13 @@ def test_planned_com_path_is_a_line_strip(decoded: dict) -> None:
 
 def test_walk_plots_like_the_thesis_figures(walk: pathlib.Path, tmp_path: pathlib.Path) -> None:
     assert plots.main([str(walk), "--out", str(tmp_path)]) == 0
-    for name in ("tracking", "lateral", "com_zmp", "support_polygon", "joint_torques", "solve_times"):
+    for name in (
+        "tracking",
+        "lateral",
+        "com_zmp",
+        "support_polygon",
+        "joint_torques",
+        "solve_times",
+    ):
         png = tmp_path / f"{name}.png"
         assert png.exists() and png.stat().st_size > 10_000, name

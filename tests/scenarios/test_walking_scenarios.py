@@ -62,8 +62,6 @@ def _criterion(summary: dict, metric: str, **args: object) -> dict:
     )
 
 
-
-
 def _joint_positions(path: pathlib.Path) -> tuple[np.ndarray, np.ndarray]:
     with AnyReader([path]) as reader:
         conns = [c for c in reader.connections if c.topic == "/joint_states"]
@@ -98,8 +96,12 @@ def test_two_lockstep_walks_give_the_same_joint_states(
         t, q = _joint_positions(folder / "run.mcap")
         runs.append((t[t <= 4.0 * 1e9], q[t <= 4.0 * 1e9]))
         log = (folder / "logs" / "wbc.log").read_text().splitlines()
-        fallbacks = [line for line in log if "no reference for the estimate" in line
-                     and float(line.split("t=")[1].split(":")[0]) <= 4.0]
+        fallbacks = [
+            line
+            for line in log
+            if "no reference for the estimate" in line
+            and float(line.split("t=")[1].split(":")[0]) <= 4.0
+        ]
         assert not fallbacks, fallbacks  # no wall-clock fallback was taken
     (ta, qa), (tb, qb) = runs
     common = np.intersect1d(ta, tb)  # tick 0 can be missed by a late-matching recorder
@@ -130,7 +132,8 @@ def test_walking_scenario_passes(name: str, walking_runs, failing) -> None:
     known = KNOWN_MISSES.get(name, ())
     checked = [c for c in summary["criteria"] if c["metric"] not in known]
     assert all(c["passed"] for c in checked), (
-        f"{name}: failing criteria: {failing({**summary, 'criteria': checked})}")
+        f"{name}: failing criteria: {failing({**summary, 'criteria': checked})}"
+    )
     assert code == (0 if summary["passed"] else 1)  # the CLI's verdict (1: a criterion failed)
 
 
@@ -140,7 +143,8 @@ def test_known_missed_criterion(name: str, metric: str, walking_runs, failing) -
     _, summary, _ = walking_runs(name)
     missed = [c for c in summary["criteria"] if c["metric"] == metric]
     assert missed and all(c["passed"] for c in missed), (
-        f"{name}: {failing({**summary, 'criteria': missed})}")
+        f"{name}: {failing({**summary, 'criteria': missed})}"
+    )
 
 
 def test_walk_forward_travels_and_stops(walking_runs) -> None:

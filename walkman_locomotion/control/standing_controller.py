@@ -45,8 +45,14 @@ class StandingController:
     model: pin.Model
     names: tuple[str, ...]
 
-    def __init__(self, config: StandingConfig, model: pin.Model, names: tuple[str, ...],
-                 q_posture: np.ndarray, imu_to_base: pin.SE3 | None = None) -> None:
+    def __init__(
+        self,
+        config: StandingConfig,
+        model: pin.Model,
+        names: tuple[str, ...],
+        q_posture: np.ndarray,
+        imu_to_base: pin.SE3 | None = None,
+    ) -> None:
         """Build from a free-flyer model, its joint names (model order) and the posture (n,) [rad]."""
         data = model.createData()
         sole_ids = tuple(model.getFrameId(f) for f in ("l_sole", "r_sole"))
@@ -63,7 +69,9 @@ class StandingController:
         g = pin.computeGeneralizedGravity(self.model, self._data, q)
         pin.computeJointJacobians(self.model, self._data, q)
         pin.updateFramePlacements(self.model, self._data)
-        jac = np.vstack([pin.getFrameJacobian(self.model, self._data, f, pin.LOCAL) for f in self._soles])
+        jac = np.vstack(
+            [pin.getFrameJacobian(self.model, self._data, f, pin.LOCAL) for f in self._soles]
+        )
         A = jac[:, :6].T  # noqa: N806 - (6, 12), full row rank with both soles
         try:  # minimum norm: lambda = A^T (A A^T)^-1 g_b, a 6x6 solve (~8x faster than lstsq's SVD)
             lam = A.T @ np.linalg.solve(A @ A.T, g[:6])
@@ -79,10 +87,19 @@ class StandingController:
         q = joints.q[self._index]
         tau = np.zeros(len(self.names))
         if self.config.gravity_compensation:
-            rot_world_imu = pin.Quaternion(*readings.imu.quat_world_imu[[3, 0, 1, 2]]).toRotationMatrix()
+            rot_world_imu = pin.Quaternion(
+                *readings.imu.quat_world_imu[[3, 0, 1, 2]]
+            ).toRotationMatrix()
             quat_base = pin.Quaternion(rot_world_imu @ self._rot_imu_base)
             quat_base.normalize()
             tau = self.gravity_torque(quat_base.coeffs(), q)
         n = len(self.names)
-        return JointCommandRecord(readings.t, self.names, self._q_posture.copy(), np.zeros(n), tau,
-                                  np.full(n, self.config.kp), np.full(n, self.config.kd))
+        return JointCommandRecord(
+            readings.t,
+            self.names,
+            self._q_posture.copy(),
+            np.zeros(n),
+            tau,
+            np.full(n, self.config.kp),
+            np.full(n, self.config.kd),
+        )

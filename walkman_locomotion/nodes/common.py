@@ -31,8 +31,12 @@ JOURNAL, JOURNAL_TOPICS = "journal", "journal_topics"
 NOT_RECORDED = ("/rosout", "/parameter_events")
 
 
-def subscribe_sensors(node: Any, on_readings: Callable[[SensorReadings], None],
-                      ground_truth: bool = False, answer: Any = None) -> StateAssembler:
+def subscribe_sensors(
+    node: Any,
+    on_readings: Callable[[SensorReadings], None],
+    ground_truth: bool = False,
+    answer: Any = None,
+) -> StateAssembler:
     """Subscribe /joint_states, /imu, both F/T (and ground truth if asked); call back per full tick.
 
     Args:
@@ -78,10 +82,14 @@ def subscribe_sensors(node: Any, on_readings: Callable[[SensorReadings], None],
     add_wrench = assembler.add_wrench
     polled = [
         (polled_subscription(node, topics.IMU), lambda b: assembler.add_imu(cdr.imu_from_cdr(b))),
-        (polled_subscription(node, topics.LEFT_FT),
-         lambda b: add_wrench(LEFT, cdr.wrench_from_cdr(b))),
-        (polled_subscription(node, topics.RIGHT_FT),
-         lambda b: add_wrench(RIGHT, cdr.wrench_from_cdr(b))),
+        (
+            polled_subscription(node, topics.LEFT_FT),
+            lambda b: add_wrench(LEFT, cdr.wrench_from_cdr(b)),
+        ),
+        (
+            polled_subscription(node, topics.RIGHT_FT),
+            lambda b: add_wrench(RIGHT, cdr.wrench_from_cdr(b)),
+        ),
     ]
 
     def take_polled() -> None:
@@ -104,8 +112,11 @@ def subscribe_sensors(node: Any, on_readings: Callable[[SensorReadings], None],
     retry.cancel()
     make_subscription(node, topics.JOINT_STATES, on_joint_state, raw=True)
     if ground_truth:
-        make_subscription(node, topics.GROUND_TRUTH,
-                          lambda m: feed(assembler.add_ground_truth(cv.ground_truth_from_ros(m))))
+        make_subscription(
+            node,
+            topics.GROUND_TRUTH,
+            lambda m: feed(assembler.add_ground_truth(cv.ground_truth_from_ros(m))),
+        )
     node._walkman_sensor_assembler = assembler  # keep alive with the node
     return assembler
 
@@ -121,9 +132,13 @@ def polled_subscription(node: Any, topic: topics.Topic) -> Any:
     if helper is None:
         import rclpy
 
-        helper = rclpy.create_node(f"{node.get_name()}_polled", namespace=node.get_namespace(),
-                                   context=node.context, use_global_arguments=False,
-                                   start_parameter_services=False)
+        helper = rclpy.create_node(
+            f"{node.get_name()}_polled",
+            namespace=node.get_namespace(),
+            context=node.context,
+            use_global_arguments=False,
+            start_parameter_services=False,
+        )
         node._walkman_polled_node, destroy = helper, node.destroy_node
 
         def destroy_both() -> None:
@@ -132,8 +147,9 @@ def polled_subscription(node: Any, topic: topics.Topic) -> Any:
 
         node.destroy_node = destroy_both
     name = node.resolve_topic_name(topic.name)
-    return helper.create_subscription(message_class(topic.type), name, _untaken,
-                                      reader_qos_for(topic), raw=True)
+    return helper.create_subscription(
+        message_class(topic.type), name, _untaken, reader_qos_for(topic), raw=True
+    )
 
 
 def take_waiting(subscription: Any) -> list[tuple[Any, dict]]:
@@ -172,7 +188,8 @@ class CommandWriter:
         """The serialized command."""
         values = (r.q_ref, r.v_ref, r.tau_ref, r.kp, r.kd)
         if r.names == self._names and all(
-                a.shape == np.shape(v) for a, v in zip(self._arrays, values, strict=True)):
+            a.shape == np.shape(v) for a, v in zip(self._arrays, values, strict=True)
+        ):
             cdr.set_stamp(self._buffer, seconds_to_nanoseconds(r.t))
             for a, v in zip(self._arrays, values, strict=True):
                 a[:] = v
@@ -216,8 +233,10 @@ class TickStats:
         if not self._samples:
             return f"TICKSTATS node={self.node_name} median_us=nan p99_us=nan n=0"
         s = np.array(self._samples) * 1e6
-        line = (f"TICKSTATS node={self.node_name} median_us={np.median(s):.1f} "
-                f"p99_us={np.percentile(s, 99):.1f} n={len(s)}")
+        line = (
+            f"TICKSTATS node={self.node_name} median_us={np.median(s):.1f} "
+            f"p99_us={np.percentile(s, 99):.1f} n={len(s)}"
+        )
         if not self.process_cpu:
             return line
         cpu = (time.process_time() - (self._cpu0 or 0.0)) * 1e6 / len(s)
@@ -239,8 +258,11 @@ def unmatched_publishers(node: Any, readers: int) -> list[str]:
     the clock starts loses nothing to start-up discovery.
     """
     skipped = set(NOT_RECORDED) | getattr(node, "_walkman_journaled", set())
-    return [p.topic_name for p in node.publishers
-            if p.topic_name not in skipped and p.get_subscription_count() < readers]
+    return [
+        p.topic_name
+        for p in node.publishers
+        if p.topic_name not in skipped and p.get_subscription_count() < readers
+    ]
 
 
 def journal_publications(node: Any) -> JournalWriter | None:
@@ -281,8 +303,13 @@ def journal_publications(node: Any) -> JournalWriter | None:
     return writer
 
 
-def wait_for_readers(node: Any, executor: Any, readers: int, timeout: float = 30.0,
-                     stopped: Callable[[], bool] = lambda: False) -> None:
+def wait_for_readers(
+    node: Any,
+    executor: Any,
+    readers: int,
+    timeout: float = 30.0,
+    stopped: Callable[[], bool] = lambda: False,
+) -> None:
     """Spin until every publisher of `node` has `readers` matched readers (or `timeout` [s] wall,
     or `stopped()`).
 
@@ -292,8 +319,12 @@ def wait_for_readers(node: Any, executor: Any, readers: int, timeout: float = 30
     import rclpy
 
     deadline = time.monotonic() + timeout
-    while (readers > 0 and rclpy.ok() and not stopped()
-           and (missing := unmatched_publishers(node, readers))):
+    while (
+        readers > 0
+        and rclpy.ok()
+        and not stopped()
+        and (missing := unmatched_publishers(node, readers))
+    ):
         if time.monotonic() > deadline:
             node.get_logger().warning(f"starting although {missing} have < {readers} readers")
             return
@@ -322,7 +353,7 @@ def take_leftovers(node: Any) -> int:
 
 @contextlib.contextmanager
 def profiled(name: str) -> Iterator[None]:
-    """cProfile the block into `$WALKMAN_PROFILE/<name>.prof` when that variable names a folder.
+    """CProfile the block into `$WALKMAN_PROFILE/<name>.prof` when that variable names a folder.
 
     The main thread only (the executor's callbacks run there); `python -m pstats FILE` reads it.
     """
@@ -356,14 +387,16 @@ def wait_for_acks(node: Any, timeout: float = 3.0) -> None:
             pub.wait_for_all_acked(Duration(seconds=max(deadline - time.monotonic(), 0.0)))
 
 
-def run_node(make_node: Callable[[], Any], args: list[str] | None = None,
-             executor: str = "events") -> None:
+def run_node(
+    make_node: Callable[[], Any], args: list[str] | None = None, executor: str = "events"
+) -> None:
     """Spin one node: `run_nodes` with a single node."""
     run_nodes(lambda: [make_node()], args, executor)
 
 
-def run_nodes(make_nodes: Callable[[], list[Any]], args: list[str] | None = None,
-              executor: str = "events") -> None:
+def run_nodes(
+    make_nodes: Callable[[], list[Any]], args: list[str] | None = None, executor: str = "events"
+) -> None:
     """Spin the nodes of one process until SIGINT, SIGTERM or shutdown; then clean up.
 
     Before spinning, waits until each node's publishers have matched its `startup_readers`
@@ -400,8 +433,9 @@ def run_nodes(make_nodes: Callable[[], list[Any]], args: list[str] | None = None
         for node in nodes:
             spinner.add_node(node)
         for node in nodes:
-            wait_for_readers(node, spinner, declare_startup_readers(node),
-                             stopped=lambda: bool(stop))
+            wait_for_readers(
+                node, spinner, declare_startup_readers(node), stopped=lambda: bool(stop)
+            )
         for node in nodes:
             print(f"{READY} {node.get_name()}", flush=True)
         cpu0 = time.process_time()
@@ -423,8 +457,10 @@ def run_nodes(make_nodes: Callable[[], list[Any]], args: list[str] | None = None
             if stats is not None:
                 print(stats.line(), flush=True)
         if nodes and cpu0 is not None:
-            print(f"CPUSTATS node={nodes[0].get_name()} cpu_s={time.process_time() - cpu0:.3f}",
-                  flush=True)
+            print(
+                f"CPUSTATS node={nodes[0].get_name()} cpu_s={time.process_time() - cpu0:.3f}",
+                flush=True,
+            )
         for node in nodes:
             if rclpy.ok():
                 wait_for_acks(node)

@@ -30,7 +30,6 @@ from rclpy.node import Node
 from walkman_locomotion.exceptions import ConfigError, WalkmanError
 from walkman_locomotion.nodes.common import TickStats
 from walkman_locomotion.nodes.events_executor import run_node_events
-from walkman_locomotion.recording.recorder import cdr_stamp_ns
 from walkman_locomotion.planning.footsteps.contact_schedule import FootPose
 from walkman_locomotion.planning.footsteps.sequencer import (
     FootstepSequencer,
@@ -39,6 +38,7 @@ from walkman_locomotion.planning.footsteps.sequencer import (
     decision_instant,
 )
 from walkman_locomotion.planning.plan_messages import soles_from_estimate
+from walkman_locomotion.recording.recorder import cdr_stamp_ns
 from walkman_msgs_py import conversions as cv
 from walkman_msgs_py import topics
 from walkman_msgs_py.params import declare_config
@@ -70,8 +70,12 @@ class FootstepPlannerNode(Node):
         tick_stats: per-estimate compute time (TICKSTATS line at shutdown).
     """
 
-    def __init__(self, sequencer: FootstepSequencer | None = None,
-                 subscribe_estimate: bool = True, **node_kwargs: Any) -> None:
+    def __init__(
+        self,
+        sequencer: FootstepSequencer | None = None,
+        subscribe_estimate: bool = True,
+        **node_kwargs: Any,
+    ) -> None:
         """Declare the parameters, build (or take: tests) the sequencer, wire the topics.
 
         /estimated_state unless `subscribe_estimate` is False: the caller feeds `on_estimate`.

@@ -16,7 +16,10 @@ from rclpy.node import Node
 
 from walkman_locomotion.exceptions import ConfigError, WalkmanError
 from walkman_locomotion.nodes.common import TickStats, run_node
-from walkman_locomotion.planning.forward_model.touchdown_correction import ForwardModelConfig, ForwardModelReplanner
+from walkman_locomotion.planning.forward_model.touchdown_correction import (
+    ForwardModelConfig,
+    ForwardModelReplanner,
+)
 from walkman_msgs_py import conversions as cv
 from walkman_msgs_py import topics
 from walkman_msgs_py.params import declare_config
@@ -95,8 +98,9 @@ class ForwardModelReplannerNode(Node):
         try:
             result = self.replanner.step(self._estimate, self._plan, self._t_plan)
         except WalkmanError as error:
-            self.get_logger().warning(f"forward-model planning failed: {error}",
-                                      throttle_duration_sec=1.0)
+            self.get_logger().warning(
+                f"forward-model planning failed: {error}", throttle_duration_sec=1.0
+            )
             result = None
         if result is not None and result.adjusted_plan is not None:
             self._publisher.publish(cv.footstep_plan_to_ros(result.adjusted_plan))
@@ -106,7 +110,8 @@ class ForwardModelReplannerNode(Node):
                 f"({result.p_odom_next[0]:.3f}, {result.p_odom_next[1]:.3f}) from "
                 f"({result.p_odom_nominal[0]:.3f}, {result.p_odom_nominal[1]:.3f}); iterations "
                 f"{result.sagittal.iterations}/{result.lateral.iterations}, "
-                f"{1e3 * result.solve_time:.2f} ms")
+                f"{1e3 * result.solve_time:.2f} ms"
+            )
         self.tick_stats.stop()
 
 

@@ -50,10 +50,15 @@ class MpcPlannerConfig:
 
     def __post_init__(self) -> None:
         """Reject a non-positive rate, a delay outside [0, 1] s, a period outside [0, 0.1] s."""
-        if not (self.plot_rate > 0.0 and 0.0 <= self.plan_delay <= 1.0
-                and 0.0 <= self.reference_period <= 0.1):
-            raise ConfigError("plot_rate > 0 Hz, plan_delay in [0, 1] s and reference_period in "
-                              f"[0, 0.1] s expected: {self}")
+        if not (
+            self.plot_rate > 0.0
+            and 0.0 <= self.plan_delay <= 1.0
+            and 0.0 <= self.reference_period <= 0.1
+        ):
+            raise ConfigError(
+                "plot_rate > 0 Hz, plan_delay in [0, 1] s and reference_period in "
+                f"[0, 0.1] s expected: {self}"
+            )
 
 
 class MpcPlannerNode(Node):
@@ -64,8 +69,12 @@ class MpcPlannerNode(Node):
         tick_stats: per-estimate compute time (TICKSTATS line at shutdown).
     """
 
-    def __init__(self, generator: WalkingPatternGenerator | None = None,
-                 subscribe_estimate: bool = True, **kwargs: Any) -> None:
+    def __init__(
+        self,
+        generator: WalkingPatternGenerator | None = None,
+        subscribe_estimate: bool = True,
+        **kwargs: Any,
+    ) -> None:
         """Declare the parameters, take `generator` (tests) or build one at the first estimate.
 
         /estimated_state unless `subscribe_estimate` is False: the caller feeds `on_estimate`.
@@ -137,8 +146,10 @@ class MpcPlannerNode(Node):
         estimate = self._estimate_wire.from_cdr(data)
         sole_values = [a for s in estimate.soles for a in (s.position, s.quat)]
         try:
-            check_finite("estimated_state (c, ċ, soles)",
-                         np.concatenate([estimate.p_com, estimate.v_com, *sole_values]))
+            check_finite(
+                "estimated_state (c, ċ, soles)",
+                np.concatenate([estimate.p_com, estimate.v_com, *sole_values]),
+            )
         except WalkmanError as error:
             self.get_logger().warning(f"estimate rejected: {error}", throttle_duration_sec=1.0)
             self._answer_again(estimate.t)

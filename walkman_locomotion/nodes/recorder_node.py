@@ -46,7 +46,11 @@ class RecorderNode(Node):
         tap = TfWriter(config.tf) if config.tf.rate > 0 else None
         journals = [j for j in config.journals.split(",") if j]
         self.recorder = recorder or McapRecorder(
-            config.output, config.chunk_size, config.compression, tap=tap, journals=journals,
+            config.output,
+            config.chunk_size,
+            config.compression,
+            tap=tap,
+            journals=journals,
             own_journal=config.journal or None,
         )
         written = set(self.recorder.tap.outputs) if self.recorder.tap else set()  # not subscribed
@@ -62,7 +66,8 @@ class RecorderNode(Node):
         if name == "/clock" and name in self._excluded:  # journaled: still the unstamped's time
             qos = reader_qos_for(TOPICS[name])  # the latest time, not every sample
             self._subscriptions_by_topic[name] = self.create_subscription(
-                message_class(type_name), name, self.recorder.set_clock, qos, raw=True)
+                message_class(type_name), name, self.recorder.set_clock, qos, raw=True
+            )
             return
         if name in self._excluded:
             return

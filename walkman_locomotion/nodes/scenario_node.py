@@ -88,8 +88,9 @@ class ScenarioNode(Node):
         if commands:  # only when there is a schedule to keep
             clock = polled_subscription(self, topics.CLOCK)
             steady = Clock(clock_type=ClockType.STEADY_TIME)
-            self.create_timer(config.clock_poll_period, lambda: self._take_clock(clock),
-                              clock=steady)
+            self.create_timer(
+                config.clock_poll_period, lambda: self._take_clock(clock), clock=steady
+            )
         self.get_logger().info(f"{len(commands)} commands scheduled; robot_description published")
 
     def _take_clock(self, subscription: Any) -> None:

@@ -50,10 +50,16 @@ class WbcNodeConfig:
 
     def __post_init__(self) -> None:
         """Reject a non-positive timeout, reader count or lag, a period outside [0, 0.1] s."""
-        if not (self.reference_timeout > 0.0 and self.estimate_readers >= 1
-                and self.reference_lag >= 1 and 0.0 <= self.reference_period <= 0.1):
-            raise ConfigError("reference_timeout > 0 s, estimate_readers >= 1, reference_lag >= 1 "
-                              f"and reference_period in [0, 0.1] s expected: {self}")
+        if not (
+            self.reference_timeout > 0.0
+            and self.estimate_readers >= 1
+            and self.reference_lag >= 1
+            and 0.0 <= self.reference_period <= 0.1
+        ):
+            raise ConfigError(
+                "reference_timeout > 0 s, estimate_readers >= 1, reference_lag >= 1 "
+                f"and reference_period in [0, 0.1] s expected: {self}"
+            )
 
 
 class WbcNode(Node):
@@ -85,8 +91,9 @@ class WbcNode(Node):
         self._command_pub = make_publisher(self, topics.JOINT_COMMAND)
         self._diagnostics_pub = make_publisher(self, topics.DIAGNOSTICS)
         self._estimate_pub = make_publisher(self, topics.ESTIMATED_STATE)
-        self._reference_sub = make_subscription(self, topics.REFERENCE, self._on_reference,
-                                                raw=True)
+        self._reference_sub = make_subscription(
+            self, topics.REFERENCE, self._on_reference, raw=True
+        )
         self._write_command, self._write_diagnostics = CommandWriter(), DiagnosticsWriter()
         self._estimate_wire, self._reference_wire = EstimatedStateWire(), ReferenceWire()
         subscribe_sensors(
@@ -187,7 +194,8 @@ class WbcNode(Node):
             early = "" if reference is None else f" {reference.contact_change_in:.3f} s"
             self.get_logger().info(
                 f"t={readings.t:.3f}: {('left', 'right')[side]} sole touched down{early} before "
-                "its schedule (early_touchdown: a contact from now on)")
+                "its schedule (early_touchdown: a contact from now on)"
+            )
         diagnostics, estimate = self.controller.report()  # the robot has its command already
         self._answered = (seconds_to_nanoseconds(readings.t), command_msg)
         if self.node_config.reference_lockstep:

@@ -28,8 +28,10 @@ DELEGATES: dict[str, tuple[str, str]] = {
     "rerun": ("walkman_locomotion.tools.rerun", "re-run the controllers on a recorded run"),
     "plot": ("walkman_locomotion.tools.report.plots", "plot a recorded run (PNG figures)"),
     "report": ("walkman_locomotion.tools.report.report", "write report.md for a run directory"),
-    "shm-clean": ("walkman_locomotion.tools.shm_cleanup",
-                  "remove killed processes' Fast DDS shared-memory files (nothing ROS running)"),
+    "shm-clean": (
+        "walkman_locomotion.tools.shm_cleanup",
+        "remove killed processes' Fast DDS shared-memory files (nothing ROS running)",
+    ),
 }
 
 EXIT_PASSED, EXIT_FAILED, EXIT_USAGE, EXIT_ERROR = 0, 1, 2, 3

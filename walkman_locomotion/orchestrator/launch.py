@@ -32,8 +32,12 @@ from walkman_locomotion.orchestrator.registry import (
 )
 from walkman_locomotion.scenario.schema import Scenario
 
-BUILTIN_PARAMETERS = {"use_sim_time": bool, "startup_readers": int, "journal": str,
-                      "journal_topics": str}  # (nodes.common)
+BUILTIN_PARAMETERS = {
+    "use_sim_time": bool,
+    "startup_readers": int,
+    "journal": str,
+    "journal_topics": str,
+}  # (nodes.common)
 
 
 @dataclass(frozen=True)
@@ -62,8 +66,15 @@ class PlannedNode:
         No renaming with guests: every node of the process keeps its own name (= its key).
         """
         rename = [] if self.guests else ["-r", f"__node:={self.key}"]
-        return [sys.executable, "-m", self.module, "--ros-args", *rename,
-                "--params-file", str(self.params_file)]
+        return [
+            sys.executable,
+            "-m",
+            self.module,
+            "--ros-args",
+            *rename,
+            "--params-file",
+            str(self.params_file),
+        ]
 
 
 def flatten(params: dict[str, Any], prefix: str = "") -> dict[str, Any]:
@@ -144,7 +155,10 @@ def check_parameters(
 
 
 def plan_run(
-    scenario: Scenario, out_dir: Path, mode: str, registry: dict[str, NodeEntry] | None = None,
+    scenario: Scenario,
+    out_dir: Path,
+    mode: str,
+    registry: dict[str, NodeEntry] | None = None,
     journal: bool = True,
 ) -> list[PlannedNode]:
     """The nodes of a run, in start order, with their parameters (files not written yet).
@@ -162,8 +176,9 @@ def plan_run(
     keys += [k for k in scenario.nodes if k not in keys and k != SIM_BRIDGE]
     keys += [SIM_BRIDGE] if SIM_BRIDGE in scenario.nodes else []
     recording = RECORDER in keys
-    journals = {k: reg[k].journaled for k in keys
-                if journal and recording and k in reg and reg[k].journaled}
+    journals = {
+        k: reg[k].journaled for k in keys if journal and recording and k in reg and reg[k].journaled
+    }
     plan = []
     for key in keys:
         if key not in reg:
@@ -195,8 +210,10 @@ def share_processes(plan: list[PlannedNode], registry: dict[str, NodeEntry]) -> 
         group = next((g for g in groups if g[0] == node.key), None)
         if group is not None:
             node = dataclasses.replace(
-                node, entry=dataclasses.replace(node.entry, module=groups[group]),
-                guests=tuple(by_key[k] for k in group[1:]))
+                node,
+                entry=dataclasses.replace(node.entry, module=groups[group]),
+                guests=tuple(by_key[k] for k in group[1:]),
+            )
         if node.key not in guests:
             out.append(node)
     return out

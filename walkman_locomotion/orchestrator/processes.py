@@ -302,7 +302,8 @@ def allocate_domain_id(
 
 def node_environment(domain_id: int, ros_log_dir: Path) -> dict[str, str]:
     """The environment of every node: own DDS domain, localhost discovery, the graph's Fast DDS
-    profile (walkman_msgs_py.dds), unbuffered plain logs."""
+    profile (walkman_msgs_py.dds), unbuffered plain logs.
+    """
     from walkman_msgs_py import dds
 
     env = dict(os.environ)

@@ -55,31 +55,44 @@ NODE_MODULES: dict[str, NodeEntry] = {
     SIM_BRIDGE: NodeEntry(
         "walkman_sim_bridge.node",
         use_sim_time=False,
-        journaled=("/clock", "/joint_states", "/imu", "/l_foot_ft", "/r_foot_ft",
-                   "/ground_truth/odom"),
+        journaled=(
+            "/clock",
+            "/joint_states",
+            "/imu",
+            "/l_foot_ft",
+            "/r_foot_ft",
+            "/ground_truth/odom",
+        ),
         config="walkman_sim_bridge.config:BridgeConfig,walkman_sim_bridge.config:SimParameters",
     ),
     "standing_controller": NodeEntry(  # no clock: it answers each state with the state's stamp
-        "walkman_locomotion.nodes.standing_controller_node", ready_line=NODE_READY,
-        use_sim_time=False, journaled=("/joint_command",),
+        "walkman_locomotion.nodes.standing_controller_node",
+        ready_line=NODE_READY,
+        use_sim_time=False,
+        journaled=("/joint_command",),
         config="walkman_locomotion.control.standing_controller:StandingConfig",
     ),
     # wbc and planners: no clock either, they answer each message with its stamp (a /clock
     # reader costs the bridge ~35 us per tick, and the reader's process as much again)
     "wbc": NodeEntry(
-        "walkman_locomotion.nodes.wbc_node", ready_line=NODE_READY, use_sim_time=False,
+        "walkman_locomotion.nodes.wbc_node",
+        ready_line=NODE_READY,
+        use_sim_time=False,
         journaled=("/joint_command", "/estimated_state", "/wbc/diagnostics"),
         config="walkman_locomotion.control.wbc.config:WbcConfig,"
         "walkman_locomotion.nodes.wbc_node:WbcNodeConfig",
     ),
     "footstep_planner": NodeEntry(
-        "walkman_locomotion.nodes.footstep_planner_node", ready_line=NODE_READY,
+        "walkman_locomotion.nodes.footstep_planner_node",
+        ready_line=NODE_READY,
         use_sim_time=False,
         config="walkman_locomotion.nodes.footstep_planner_node:FootstepPlannerNodeConfig,"
         "walkman_locomotion.planning.footsteps.sequencer:FootstepSequencerConfig",
     ),
     "mpc_planner": NodeEntry(
-        "walkman_locomotion.nodes.mpc_planner_node", ready_line=NODE_READY, use_sim_time=False,
+        "walkman_locomotion.nodes.mpc_planner_node",
+        ready_line=NODE_READY,
+        use_sim_time=False,
         journaled=("/wbc/reference",),
         config="walkman_locomotion.nodes.mpc_planner_node:MpcPlannerConfig",
     ),
@@ -89,7 +102,8 @@ NODE_MODULES: dict[str, NodeEntry] = {
         config="walkman_locomotion.nodes.forward_model_replanner_node:ForwardModelReplannerNodeConfig",
     ),
     SCENARIO: NodeEntry(  # times its schedule by its own /clock subscription
-        "walkman_locomotion.nodes.scenario_node", ready_line=NODE_READY,
+        "walkman_locomotion.nodes.scenario_node",
+        ready_line=NODE_READY,
         use_sim_time=False,
         always=True,
         config="walkman_locomotion.nodes.scenario_node:ScenarioNodeConfig",
@@ -134,9 +148,14 @@ subscription (`nodes/planning_process.py`)."""
 
 def shared_processes(keys: list[str], registry: dict[str, NodeEntry]) -> dict[tuple[str, ...], str]:
     """The SHARED_PROCESSES groups a run of `keys` (with `registry`) starts as one process."""
-    return {group: module for group, module in SHARED_PROCESSES.items()
-            if all(k in keys and k in registry and registry[k].module == NODE_MODULES[k].module
-                   for k in group)}
+    return {
+        group: module
+        for group, module in SHARED_PROCESSES.items()
+        if all(
+            k in keys and k in registry and registry[k].module == NODE_MODULES[k].module
+            for k in group
+        )
+    }
 
 
 DRIVER_MODULES = {
@@ -192,7 +211,11 @@ def robot_parameters(scenario: Scenario) -> dict[str, Any]:
 
 
 def scenario_parameters(
-    key: str, scenario: Scenario, run_dir: Path, mode: str, recording: bool = True,
+    key: str,
+    scenario: Scenario,
+    run_dir: Path,
+    mode: str,
+    recording: bool = True,
     journals: dict[str, tuple[str, ...]] | None = None,
 ) -> dict[str, Any]:
     """Parameters node `key` gets from the scenario (before the scenario's `nodes.KEY` overrides).
@@ -213,14 +236,17 @@ def scenario_parameters(
     if key != RECORDER:  # every publisher reaches the recorder before the clock starts
         params.update(startup_readers=1 if recording else 0)
     if key in journals:
-        params.update(journal=str(journal_file(run_dir, key)),
-                      journal_topics=",".join(journals[key]))
+        params.update(
+            journal=str(journal_file(run_dir, key)), journal_topics=",".join(journals[key])
+        )
     if key == RECORDER:
         params.update(output=str(run_dir / "run.mcap"))
         if journals:
-            params.update(journals=",".join(str(journal_file(run_dir, k)) for k in journals),
-                          journal=str(journal_file(run_dir, RECORDER)),
-                          exclude=",".join(sorted(journaled)))
+            params.update(
+                journals=",".join(str(journal_file(run_dir, k)) for k in journals),
+                journal=str(journal_file(run_dir, RECORDER)),
+                exclude=",".join(sorted(journaled)),
+            )
         return params
     params.update(robot_parameters(scenario))
     if key == SIM_BRIDGE:
@@ -245,8 +271,9 @@ def scenario_parameters(
             # its first tick waits until the planners (and recorder) read estimates
             recorded = recording and "/estimated_state" not in journaled
             keys = list(scenario.nodes)
-            shared = sum(len(g) - 1 for g in shared_processes(keys, NODE_MODULES)
-                         if g[0] in ESTIMATE_READERS)  # one subscription per process
+            shared = sum(
+                len(g) - 1 for g in shared_processes(keys, NODE_MODULES) if g[0] in ESTIMATE_READERS
+            )  # one subscription per process
             readers = sum(k in keys for k in ESTIMATE_READERS) - shared + int(recorded)
             params.update(estimate_readers=readers)
     return params

@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from walkman_locomotion.exceptions import ScenarioError
+from walkman_locomotion.nodes.recorder_node import READY as RECORDER_READY
 from walkman_locomotion.orchestrator.launch import plan_run, write_params_file
 from walkman_locomotion.orchestrator.processes import (
     NodeFailed,
@@ -29,7 +30,6 @@ from walkman_locomotion.orchestrator.processes import (
     node_environment,
 )
 from walkman_locomotion.orchestrator.progress import Console, loop_durations
-from walkman_locomotion.nodes.recorder_node import READY as RECORDER_READY
 from walkman_locomotion.orchestrator.registry import RECORDER, SIM_BRIDGE, NodeEntry
 from walkman_locomotion.orchestrator.summary import RUN_INFO, SCENARIO_COPY, write_summary
 from walkman_locomotion.scenario.schema import Scenario

@@ -15,10 +15,10 @@ from typing import Any
 
 from walkman_locomotion.recording.journal import JOURNALS_DIR
 from walkman_locomotion.recording.recorder import merge_journals
+from walkman_locomotion.recording.run_reader import RunRecording, is_complete, recover_mcap
 from walkman_locomotion.recording.tf_writer import TfWriter, TfWriterConfig
 from walkman_locomotion.scenario import criteria
 from walkman_locomotion.scenario.loader import load_scenario
-from walkman_locomotion.recording.run_reader import RunRecording, is_complete, recover_mcap
 from walkman_locomotion.scenario.schema import Scenario
 
 log = logging.getLogger(__name__)
@@ -43,8 +43,12 @@ def ensure_finalized(path: Path) -> bool:
         path.rename(partial)
     if journals:
         n = merge_journals(path, journals, TfWriter(TfWriterConfig()))
-        log.warning("%s was not finalized (killed recorder?): merged %d messages from %s",
-                    path, n, [j.name for j in journals])
+        log.warning(
+            "%s was not finalized (killed recorder?): merged %d messages from %s",
+            path,
+            n,
+            [j.name for j in journals],
+        )
         return True
     n = recover_mcap(partial, path)
     log.warning(
@@ -92,8 +96,7 @@ def build_summary(scenario: Scenario, run_dir: Path, info: dict[str, Any]) -> di
         "passed": passed,
         "sim_duration": t1 - t0,
         "real_time_factor": (
-            loop[0] / loop[1] if loop[0] and loop[1]
-            else (t1 - t0) / sim_wall if sim_wall else None
+            loop[0] / loop[1] if loop[0] and loop[1] else (t1 - t0) / sim_wall if sim_wall else None
         ),
         "messages": dict(sorted(run.counts().items())),
         "fell": fell,

@@ -10,16 +10,16 @@ from walkman_locomotion.planning.footsteps.contact_schedule import (
     FootPose,
     Support,
 )
-from walkman_locomotion.planning.lipm.footstep_mpc import FootstepMpc, FootstepMpcConfig
+from walkman_locomotion.planning.footsteps.swing import FootTrajectoryPoint, SwingTrajectory
 from walkman_locomotion.planning.footsteps.velocity import (
     Footstep,
     FootstepConfig,
     FootstepGenerator,
     validate_footsteps,
 )
+from walkman_locomotion.planning.lipm.footstep_mpc import FootstepMpc, FootstepMpcConfig
 from walkman_locomotion.planning.lipm.height_profile import StepHeightProfile
 from walkman_locomotion.planning.lipm.mpc import LipmMpc, LipmMpcConfig
-from walkman_locomotion.planning.locomotion_target import FootstepEvent, LocomotionTarget
 from walkman_locomotion.planning.lipm.qp import HeightProfile, MpcPlan
 from walkman_locomotion.planning.lipm.replanning import (
     CoMReference,
@@ -27,7 +27,7 @@ from walkman_locomotion.planning.lipm.replanning import (
     ReplanningConfig,
     Strategy,
 )
-from walkman_locomotion.planning.footsteps.swing import FootTrajectoryPoint, SwingTrajectory
+from walkman_locomotion.planning.locomotion_target import FootstepEvent, LocomotionTarget
 from walkman_locomotion.planning.walking_pattern import (
     WalkingPatternConfig,
     WalkingPatternGenerator,

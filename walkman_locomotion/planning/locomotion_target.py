@@ -7,8 +7,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from walkman_locomotion.planning.footsteps.contact_schedule import FootPose, Support
-from walkman_locomotion.planning.lipm.replanning import CoMReference
 from walkman_locomotion.planning.footsteps.swing import FootTrajectoryPoint
+from walkman_locomotion.planning.lipm.replanning import CoMReference
 from walkman_msgs_py.records import FootTarget, LocomotionReferenceRecord, Pose
 
 

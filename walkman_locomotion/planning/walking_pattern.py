@@ -18,19 +18,19 @@ import numpy as np
 
 from walkman_locomotion.exceptions import ConfigError
 from walkman_locomotion.planning.footsteps.contact_schedule import ContactSchedule, FootPose
-from walkman_locomotion.planning.lipm.footstep_mpc import FootstepMpc, FootstepMpcConfig
+from walkman_locomotion.planning.footsteps.swing import FootTrajectoryPoint, SwingTrajectory
 from walkman_locomotion.planning.footsteps.velocity import (
     Footstep,
     FootstepConfig,
     FootstepGenerator,
     validate_footsteps,
 )
+from walkman_locomotion.planning.lipm.footstep_mpc import FootstepMpc, FootstepMpcConfig
 from walkman_locomotion.planning.lipm.height_profile import StepHeightProfile
 from walkman_locomotion.planning.lipm.mpc import LipmMpc, LipmMpcConfig, MpcPlan
-from walkman_locomotion.planning.locomotion_target import FootstepEvent, LocomotionTarget
 from walkman_locomotion.planning.lipm.replanning import Replanner, ReplanningConfig
+from walkman_locomotion.planning.locomotion_target import FootstepEvent, LocomotionTarget
 from walkman_locomotion.planning.support_polygon import rotation_2d
-from walkman_locomotion.planning.footsteps.swing import FootTrajectoryPoint, SwingTrajectory
 from walkman_msgs_py.records import COMPLETED, LEFT, RIGHT, STARTED
 
 
@@ -174,8 +174,11 @@ class WalkingPatternGenerator:
         self._advance(t, soles, contact)
         cfg = self.config
         if self._profile is None or self._profile.schedule is not self.schedule:
-            start = (None if self._profile is None
-                     else self._profile.ground_at(self.schedule.phases[0].t_start))
+            start = (
+                None
+                if self._profile is None
+                else self._profile.ground_at(self.schedule.phases[0].t_start)
+            )
             self._profile = StepHeightProfile(self.schedule, cfg.active_mpc.com_height, start)
         profile = self._profile
         vref = None if self._command is None else rotation_2d(self._heading(t)) @ self._command[:2]
@@ -265,7 +268,8 @@ class WalkingPatternGenerator:
 
     def _lowered(self, point: FootTrajectoryPoint, t: float) -> FootTrajectoryPoint:
         """A late swing sole (`footsteps.late_touchdown_speed`): below its foothold by the speed x
-        the time since its touch-down was due."""
+        the time since its touch-down was due.
+        """
         if self._late_since is None or t <= self._late_since:
             return point
         fc = self.config.footsteps
@@ -275,11 +279,13 @@ class WalkingPatternGenerator:
         velocity = np.array([point.velocity[0], point.velocity[1], -speed])
         return replace(point, position=position, velocity=velocity)
 
-    def _late(self, step: Footstep, touch_down: float, t: float,
-              contact: tuple[bool, bool] | None) -> bool:
+    def _late(
+        self, step: Footstep, touch_down: float, t: float, contact: tuple[bool, bool] | None
+    ) -> bool:
         """Whether step 0's touch-down, due at `touch_down` <= t, waits for its contact: once, its
         swing is stretched by the longest wait, so that the MPC keeps the CoM over the stance sole
-        meanwhile (the contact re-anchors the plan when it comes)."""
+        meanwhile (the contact re-anchors the plan when it comes).
+        """
         fc = self.config.footsteps
         if self._late_since is not None or not fc.waits_for_contact(
             touch_down, t, None if contact is None else contact[step.side]
@@ -293,11 +299,14 @@ class WalkingPatternGenerator:
         return True
 
     def _advance(
-        self, t: float, soles: tuple[FootPose, FootPose] | None,
+        self,
+        t: float,
+        soles: tuple[FootPose, FootPose] | None,
         contact: tuple[bool, bool] | None = None,
     ) -> None:
         """Emit lift-off and touch-down events in (last_t, t]; re-anchor after each touch-down
-        (a late one, `footsteps.late_touchdown_speed`: when its contact comes, at t)."""
+        (a late one, `footsteps.late_touchdown_speed`: when its contact comes, at t).
+        """
         while self.schedule.steps:
             lift_off, touch_down = self.schedule.step_times(0)
             step = self.schedule.steps[0]
@@ -307,7 +316,11 @@ class WalkingPatternGenerator:
             if self._swing is None and lift_off <= t:
                 start = self.schedule.phases[0].feet[step.side]
                 self._swing = SwingTrajectory.plan(
-                    start, step.pose, lift_off, touch_down, step.swing_height,
+                    start,
+                    step.pose,
+                    lift_off,
+                    touch_down,
+                    step.swing_height,
                     self.config.swing_xy_fraction,
                 )
                 self._events.append(

@@ -73,8 +73,9 @@ class JournalWriter:
         self._write(CHANNEL, self._channels, 0, f"{topic}\n{type_name}".encode())
         return self._channels
 
-    def write(self, channel: int, data: bytes | bytearray | memoryview,
-              log_time: int | None = None) -> None:
+    def write(
+        self, channel: int, data: bytes | bytearray | memoryview, log_time: int | None = None
+    ) -> None:
         """Append one serialized message of `channel`, logged at `log_time` [ns] (None: stamp)."""
         if self._fd is not None:  # closed: a publication racing the shutdown is not journaled
             t = stamp_ns(data) if log_time is None else log_time
@@ -109,7 +110,7 @@ def read_journal(path: Path | str) -> Iterator[JournalMessage]:
         start = offset + head
         if start + length > end:
             break  # the node was killed while writing it
-        payload = data[start:start + length]
+        payload = data[start : start + length]
         offset = start + length
         if kind == CHANNEL:
             topic, _, type_name = payload.decode().partition("\n")

@@ -96,8 +96,15 @@ def _schema(schema: Schema | None) -> tuple[str, bytes, str]:
 
 def _raw(schema: Schema | None, channel: Channel, message: Message) -> RawMessage:
     type_name, text, encoding = _schema(schema)
-    return RawMessage(channel.topic, type_name, message.log_time, message.publish_time,
-                      message.data, text, encoding)
+    return RawMessage(
+        channel.topic,
+        type_name,
+        message.log_time,
+        message.publish_time,
+        message.data,
+        text,
+        encoding,
+    )
 
 
 def _info(schema: Schema | None, channel: Channel, count: int) -> TopicInfo:
@@ -148,8 +155,12 @@ def time_range(path: PathLike) -> tuple[int, int]:
     return (min(times), max(times)) if times else (0, 0)
 
 
-def iter_raw(path: PathLike, topics: Iterable[str] | None = None, start: int | None = None,
-             end: int | None = None) -> Iterator[RawMessage]:
+def iter_raw(
+    path: PathLike,
+    topics: Iterable[str] | None = None,
+    start: int | None = None,
+    end: int | None = None,
+) -> Iterator[RawMessage]:
     """Stored messages in log-time order, without decoding.
 
     Args:
@@ -169,8 +180,12 @@ def iter_raw(path: PathLike, topics: Iterable[str] | None = None, start: int | N
             yield _raw(schema, channel, message)
 
 
-def iter_decoded(path: PathLike, topics: Iterable[str] | None = None, start: int | None = None,
-                 end: int | None = None) -> Iterator[tuple[RawMessage, Any]]:
+def iter_decoded(
+    path: PathLike,
+    topics: Iterable[str] | None = None,
+    start: int | None = None,
+    end: int | None = None,
+) -> Iterator[tuple[RawMessage, Any]]:
     """Stored messages in log-time order, decoded from their `ros2msg` schemas by mcap_ros2.
 
     Decoding needs no installed message package. The decoded objects are `SimpleNamespace`s with

@@ -17,8 +17,8 @@ import numpy as np
 import pinocchio as pin
 
 import walkman_description as wd
-from walkman_locomotion.scenario.criteria import GROUND_TRUTH, MetricError, _require, metric
 from walkman_locomotion.recording.run_reader import RunRecording
+from walkman_locomotion.scenario.criteria import GROUND_TRUTH, MetricError, _require, metric
 from walkman_locomotion.scenario.schema import Scenario
 
 FT_TOPICS = ("/l_foot_ft", "/r_foot_ft")
@@ -51,7 +51,9 @@ def _wrenches(run: RunRecording, side: int) -> tuple[np.ndarray, np.ndarray, np.
     msgs = _require(run, FT_TOPICS[side])
     t = np.array([m[0] for m in msgs])
     f = np.array([[m[1].wrench.force.x, m[1].wrench.force.y, m[1].wrench.force.z] for m in msgs])
-    tau = np.array([[m[1].wrench.torque.x, m[1].wrench.torque.y, m[1].wrench.torque.z] for m in msgs])
+    tau = np.array(
+        [[m[1].wrench.torque.x, m[1].wrench.torque.y, m[1].wrench.torque.z] for m in msgs]
+    )
     return t, f, tau
 
 
@@ -64,8 +66,9 @@ def _outside(xy: np.ndarray, rect: tuple[float, float, float, float]) -> np.ndar
 
 
 @metric("cop_outside_sole", unit="m")
-def cop_outside_sole(run: RunRecording, scenario: Scenario, *, min_force: float = 50.0,
-                     after: float = 0.0) -> float:
+def cop_outside_sole(
+    run: RunRecording, scenario: Scenario, *, min_force: float = 50.0, after: float = 0.0
+) -> float:
     """Max distance of a loaded foot's measured CoP outside its sole rectangle (0: always inside).
 
     CoP from the ankle F/T wrench moved to the sole: tau_sole = tau + r x f, p = (-tau_y, tau_x) / f_z,
@@ -80,13 +83,16 @@ def cop_outside_sole(run: RunRecording, scenario: Scenario, *, min_force: float 
         if not loaded.any():
             continue
         cop = np.column_stack([-tau_sole[loaded, 1], tau_sole[loaded, 0]]) / f[loaded, 2:3]
-        worst = max(worst, float(_outside(cop, wd.sole_rectangle(SIDES[side], _foot_size(scenario))).max()))
+        worst = max(
+            worst, float(_outside(cop, wd.sole_rectangle(SIDES[side], _foot_size(scenario))).max())
+        )
     return worst
 
 
 @metric("friction_ratio", unit="")
-def friction_ratio(run: RunRecording, scenario: Scenario, *, min_force: float = 50.0,
-                   after: float = 0.0) -> float:
+def friction_ratio(
+    run: RunRecording, scenario: Scenario, *, min_force: float = 50.0, after: float = 0.0
+) -> float:
     """Max tangential-to-normal force ratio |f_t| / f_z of a loaded foot (compare with mu)."""
     worst = 0.0
     for side in (0, 1):
@@ -131,7 +137,9 @@ def torque_limit_ratio(run: RunRecording, scenario: Scenario) -> float:
 
 
 @metric("joint_excursion", unit="rad")
-def joint_excursion(run: RunRecording, scenario: Scenario, *, joints: str, after: float = 0.0) -> float:
+def joint_excursion(
+    run: RunRecording, scenario: Scenario, *, joints: str, after: float = 0.0
+) -> float:
     """Peak |q(t) - q(t0)| over the joints whose names match the regex `joints`, t0 = first t >= after."""
     t, names, q, _ = _joint_arrays(run)
     cols = [i for i, n in enumerate(names) if re.fullmatch(joints, n)]
@@ -141,14 +149,27 @@ def joint_excursion(run: RunRecording, scenario: Scenario, *, joints: str, after
     return float(np.abs(sel - sel[0]).max())
 
 
-STATS = {"mean": np.mean, "median": np.median, "max": np.max, "min": np.min,
-         "rms": lambda x: np.sqrt(np.mean(np.square(x)))}
+STATS = {
+    "mean": np.mean,
+    "median": np.median,
+    "max": np.max,
+    "min": np.min,
+    "rms": lambda x: np.sqrt(np.mean(np.square(x))),
+}
 
 
 @metric("stance_joint", unit="rad or N m")
-def stance_joint(run: RunRecording, scenario: Scenario, *, joint: str, quantity: str = "angle",
-                 stat: str = "median", after: float = 0.0, before: float = float("inf"),
-                 min_force: float = 50.0) -> float:
+def stance_joint(
+    run: RunRecording,
+    scenario: Scenario,
+    *,
+    joint: str,
+    quantity: str = "angle",
+    stat: str = "median",
+    after: float = 0.0,
+    before: float = float("inf"),
+    min_force: float = 50.0,
+) -> float:
     """`stat` of the stance leg's joint `joint` (side-less: "KneeSag") in single support.
 
     Single support: the measured normal force above `min_force` [N] on one foot only (F/T);
@@ -157,8 +178,10 @@ def stance_joint(run: RunRecording, scenario: Scenario, *, joint: str, quantity:
     [after, before) s.
     """
     if quantity not in ("angle", "torque") or stat not in STATS:
-        raise MetricError(f"quantity {quantity!r}, stat {stat!r}: expected angle or torque and "
-                          f"one of {sorted(STATS)}")
+        raise MetricError(
+            f"quantity {quantity!r}, stat {stat!r}: expected angle or torque and "
+            f"one of {sorted(STATS)}"
+        )
     t, names, q, tau = _joint_arrays(run)
     values = q if quantity == "angle" else np.abs(tau)
     loaded = []
@@ -197,7 +220,8 @@ def ground_truth_configurations(
     run: RunRecording, scenario: Scenario
 ) -> tuple[np.ndarray, np.ndarray]:
     """(t, true Pinocchio configurations (n, nq)) at each /joint_states sample: the base pose of
-    /ground_truth/odom (the first sample at or after t, i.e. the same tick) + the encoders."""
+    /ground_truth/odom (the first sample at or after t, i.e. the same tick) + the encoders.
+    """
     gt = _require(run, GROUND_TRUTH)
     t_gt = np.array([m[0] for m in gt])
     t, names, q, _ = _joint_arrays(run)
@@ -216,8 +240,9 @@ def ground_truth_com(run: RunRecording, scenario: Scenario) -> tuple[np.ndarray,
 
 
 def _odom_from_world(run: RunRecording) -> pin.SE3:
-    """odom <- world from the first /estimated_state base pose and the true one of the same tick:
-    the frames as the estimator anchored them at its start (its later drift is not removed)."""
+    """Odom <- world from the first /estimated_state base pose and the true one of the same tick:
+    the frames as the estimator anchored them at its start (its later drift is not removed).
+    """
     est = _require(run, "/estimated_state")
     gt = _require(run, GROUND_TRUTH)
     t_gt = np.array([m[0] for m in gt])
@@ -230,8 +255,9 @@ def _odom_from_world(run: RunRecording) -> pin.SE3:
 
 
 @metric("com_drift", unit="m")
-def com_drift(run: RunRecording, scenario: Scenario, *, after: float = 0.0,
-              source: str = "estimate") -> float:
+def com_drift(
+    run: RunRecording, scenario: Scenario, *, after: float = 0.0, source: str = "estimate"
+) -> float:
     """Max horizontal distance of the CoM from its value at t >= after [s].
 
     source: 'estimate' (/estimated_state, else /wbc/diagnostics: the controller's own estimate) or
@@ -257,8 +283,14 @@ def com_drift(run: RunRecording, scenario: Scenario, *, after: float = 0.0,
 
 
 @metric("com_tracking_rms", unit="m")
-def com_tracking_rms(run: RunRecording, scenario: Scenario, *, after: float = 0.0, axis: str = "xy",
-                     source: str = "estimate") -> float:
+def com_tracking_rms(
+    run: RunRecording,
+    scenario: Scenario,
+    *,
+    after: float = 0.0,
+    axis: str = "xy",
+    source: str = "estimate",
+) -> float:
     """RMS of the CoM minus the desired CoM on /wbc/diagnostics, over `axis` ('x', 'y', 'xy').
 
     source: 'estimate' (the estimated CoM on /wbc/diagnostics) or 'ground_truth' (the true CoM,

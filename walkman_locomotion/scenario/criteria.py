@@ -206,6 +206,7 @@ def evaluate_fall(run: RunRecording, scenario: Scenario) -> dict[str, Any]:
         return {**out, "value": None, "t": None, "error": str(e)}
     return {**out, "value": t is not None, "t": t}
 
+
 # Metrics in other modules register on import (they use the helpers above).
 from walkman_locomotion.scenario import (  # noqa: E402,F401
     contact_metrics,

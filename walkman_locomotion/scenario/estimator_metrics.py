@@ -14,8 +14,8 @@ import math
 import numpy as np
 import pinocchio as pin
 
-from walkman_locomotion.scenario.criteria import GROUND_TRUTH, MetricError, _require, metric
 from walkman_locomotion.recording.run_reader import RunRecording
+from walkman_locomotion.scenario.criteria import GROUND_TRUTH, MetricError, _require, metric
 from walkman_locomotion.scenario.schema import Scenario
 
 ESTIMATE = "/estimated_state"
@@ -41,7 +41,8 @@ def estimate_errors(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(t, pelvis position error (n, 3) [m], yaw error (n,) [rad]) of the estimate at the ticks
     that have both, from the first common tick at or after `after`: est displacement (in world
-    axes) minus the true one."""
+    axes) minus the true one.
+    """
     t_e, est = _poses(_require(run, ESTIMATE), lambda m: m.base_pose)
     t_g, gt = _poses(_require(run, GROUND_TRUTH), lambda m: m.pose.pose)
     idx = np.clip(np.searchsorted(t_g, t_e), 0, len(t_g) - 1)
@@ -57,10 +58,12 @@ def estimate_errors(
 
 
 @metric("base_estimate_error", unit="m")
-def base_estimate_error(run: RunRecording, scenario: Scenario, *, after: float = 0.0,
-                        horizontal: bool = False) -> float:
+def base_estimate_error(
+    run: RunRecording, scenario: Scenario, *, after: float = 0.0, horizontal: bool = False
+) -> float:
     """Max distance between the estimated and the true pelvis displacement since the first tick
-    at or after `after` [s] (/estimated_state vs /ground_truth/odom); horizontal: x, y only."""
+    at or after `after` [s] (/estimated_state vs /ground_truth/odom); horizontal: x, y only.
+    """
     _, err, _ = estimate_errors(run, after)
     return float(np.max(np.linalg.norm(err[:, :2] if horizontal else err, axis=1)))
 

@@ -19,9 +19,9 @@ import pinocchio as pin
 
 import walkman_description as wd
 from walkman_locomotion.planning.support_polygon import convex_hull, foot_vertices, halfplanes
+from walkman_locomotion.recording.run_reader import RunRecording
 from walkman_locomotion.scenario.contact_metrics import FT_TOPICS, SIDES, SOLES, _foot_size, _model
 from walkman_locomotion.scenario.criteria import GROUND_TRUTH, MetricError, _require, metric
-from walkman_locomotion.recording.run_reader import RunRecording
 from walkman_locomotion.scenario.schema import Scenario
 
 STATUS_CODES = {"started": 0, "completed": 1, "rejected": 2}  # walkman_msgs/FootstepStatus
@@ -251,8 +251,12 @@ def log_count(run: RunRecording, scenario: Scenario, *, node: str, pattern: str)
     if path.is_file():
         lines = path.read_text(errors="replace").splitlines()
     else:
-        lines = [line for p in sorted(logs.glob("*.log"))
-                 for line in p.read_text(errors="replace").splitlines() if f"[{node}]" in line]
+        lines = [
+            line
+            for p in sorted(logs.glob("*.log"))
+            for line in p.read_text(errors="replace").splitlines()
+            if f"[{node}]" in line
+        ]
         if not lines:
             raise MetricError(f"no log file {path}, nor lines of [{node}] in {logs}")
     regex = re.compile(pattern)

@@ -67,7 +67,8 @@ def _attribute_docs(doc: str) -> dict[str, str]:
 
 def _comments(cls: type) -> dict[str, str]:
     """Field name -> its meaning: the class docstring's Attributes entry, else the comment lines
-    just above the field, then the comment on its line (units) ('' if none)."""
+    just above the field, then the comment on its line (units) ('' if none).
+    """
     documented = _attribute_docs(inspect.getdoc(cls) or "")
     try:
         source = textwrap.dedent(inspect.getsource(cls))
@@ -87,8 +88,11 @@ def _comments(cls: type) -> dict[str, str]:
         while k >= 1 and lines[k - 1].strip().startswith("#"):
             above.insert(0, line_comments.get(k, ""))
             k -= 1
-        inline = " ".join(line_comments[k] for k in range(item.lineno, (item.end_lineno or 0) + 1)
-                          if k in line_comments)
+        inline = " ".join(
+            line_comments[k]
+            for k in range(item.lineno, (item.end_lineno or 0) + 1)
+            if k in line_comments
+        )
         meaning = documented.get(item.target.id) or " ".join(above)
         extra = inline if inline and inline not in meaning else ""
         out[item.target.id] = f"{meaning} {extra}".strip()

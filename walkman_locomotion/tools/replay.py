@@ -143,8 +143,9 @@ def _clock_first(messages: Iterable[mcap_io.RawMessage]) -> Iterator[mcap_io.Raw
         yield from batch
 
 
-def schedule(messages: Iterable[mcap_io.RawMessage],
-             use_clock: bool) -> Iterator[tuple[float, mcap_io.RawMessage]]:
+def schedule(
+    messages: Iterable[mcap_io.RawMessage], use_clock: bool
+) -> Iterator[tuple[float, mcap_io.RawMessage]]:
     """Due times of messages, relative to the first one [s].
 
     Args:
@@ -211,13 +212,18 @@ def read_ahead(items: Iterator[Any], depth: int = READ_AHEAD) -> Iterator[Any]:
 def _default_qos() -> Any:
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
-                      reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST,
+        depth=10,
+        reliability=ReliabilityPolicy.RELIABLE,
+        durability=DurabilityPolicy.VOLATILE,
+    )
 
 
 def qos_for_topic(name: str) -> Any:
     """Writer QoS of a topic: the graph's own writers' when known (a deep history, so a lagging
-    recorder misses nothing, e.g. of /clock's keep-last-1), else reliable, keep last 10, volatile."""
+    recorder misses nothing, e.g. of /clock's keep-last-1), else reliable, keep last 10, volatile.
+    """
     from walkman_msgs_py.qos import publisher_qos_for
 
     return publisher_qos_for(contract.TOPICS[name]) if name in contract.TOPICS else _default_qos()
@@ -253,16 +259,24 @@ class Replayer:
         gate: called with each message just before it is published (may block: lockstep).
     """
 
-    def __init__(self, node: Any, path: str | Path, options: ReplayOptions,
-                 gate: Callable[[mcap_io.RawMessage], None] | None = None) -> None:
+    def __init__(
+        self,
+        node: Any,
+        path: str | Path,
+        options: ReplayOptions,
+        gate: Callable[[mcap_io.RawMessage], None] | None = None,
+    ) -> None:
         """Create one publisher per republished topic (types from the file's schemas).
 
         Raises:
             ValueError: a requested topic is not in the file, or the options do not fit it.
         """
         recorded = mcap_io.topics(path)
-        wanted = ([t for t, info in recorded.items() if info.count] if options.topics is None
-                  else list(options.topics))
+        wanted = (
+            [t for t, info in recorded.items() if info.count]
+            if options.topics is None
+            else list(options.topics)
+        )
         missing = [t for t in wanted if t not in recorded]
         if missing:
             raise ValueError(f"topics {missing} are not in {path}; recorded: {sorted(recorded)}")
@@ -317,9 +331,12 @@ class Replayer:
             if all(p.get_subscription_count() >= self.options.subscribers for p in waited):
                 return True
             time.sleep(0.02)
-        log.warning("timed out after %.0f s waiting for %d subscriber(s) on %s",
-                    self.options.wait_timeout, self.options.subscribers,
-                    list(self.options.wait_for))
+        log.warning(
+            "timed out after %.0f s waiting for %d subscriber(s) on %s",
+            self.options.wait_timeout,
+            self.options.subscribers,
+            list(self.options.wait_for),
+        )
         return False
 
     def _one_pass(self, progress: Callable[[float, ReplayStats], None] | None) -> None:
@@ -385,33 +402,61 @@ class Replayer:
 
 def build_parser() -> argparse.ArgumentParser:
     """The `walkman replay` argument parser."""
-    parser = argparse.ArgumentParser(prog="walkman replay", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        prog="walkman replay",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     add = parser.add_argument
-    add("mcap", type=Path,
-        help="recording to replay: a .mcap file (walkman or rosbag2) or a rosbag2 bag directory")
+    add(
+        "mcap",
+        type=Path,
+        help="recording to replay: a .mcap file (walkman or rosbag2) or a rosbag2 bag directory",
+    )
     add("--rate", type=float, default=1.0, help="speed factor (default 1)")
     add("--topics", nargs="+", metavar="TOPIC", help="only these topics (default: all)")
     add("--loop", action="store_true", help="start again at the end until Ctrl-C")
     add("--start", type=float, metavar="S", help="start S seconds after the first message")
     add("--end", type=float, metavar="E", help="stop E seconds after the first message")
-    add("--timeline", choices=TIMELINES, default="auto",
-        help="pace by log times or by the recorded /clock (auto: clock when recorded)")
+    add(
+        "--timeline",
+        choices=TIMELINES,
+        default="auto",
+        help="pace by log times or by the recorded /clock (auto: clock when recorded)",
+    )
     add("--no-clock", action="store_true", help="do not republish the recorded /clock")
     add("--delay", type=float, default=0.5, help="wait before the first message [s] (discovery)")
-    add("--wait-for", nargs="+", default=[], metavar="TOPIC",
-        help="wait until these topics have subscribers before starting")
-    add("--subscribers", type=int, default=1, metavar="N",
-        help="with --wait-for: subscribers each topic needs (default 1)")
+    add(
+        "--wait-for",
+        nargs="+",
+        default=[],
+        metavar="TOPIC",
+        help="wait until these topics have subscribers before starting",
+    )
+    add(
+        "--subscribers",
+        type=int,
+        default=1,
+        metavar="N",
+        help="with --wait-for: subscribers each topic needs (default 1)",
+    )
     return parser
 
 
 def options_from_args(args: argparse.Namespace) -> ReplayOptions:
     """ReplayOptions from parsed `walkman replay` arguments."""
     return ReplayOptions(
-        rate=args.rate, topics=tuple(args.topics) if args.topics else None, loop=args.loop,
-        start=args.start, end=args.end, timeline=args.timeline, clock=not args.no_clock,
-        delay=args.delay, wait_for=tuple(args.wait_for), subscribers=args.subscribers)
+        rate=args.rate,
+        topics=tuple(args.topics) if args.topics else None,
+        loop=args.loop,
+        start=args.start,
+        end=args.end,
+        timeline=args.timeline,
+        clock=not args.no_clock,
+        delay=args.delay,
+        wait_for=tuple(args.wait_for),
+        subscribers=args.subscribers,
+    )
 
 
 def _print_progress(offset: float, stats: ReplayStats) -> None:
@@ -462,19 +507,28 @@ def main(argv: Sequence[str] | None = None) -> int:
         for name, reason in replayer.stats.skipped.items():
             print(f"skipping {name}: {reason}", flush=True)
         looping = ", looping" if options.loop else ""
-        print(f"replaying {args.mcap}: {len(replayer.publishers)} topics, rate {options.rate:g}"
-              f"{looping} (Ctrl-C stops)", flush=True)
+        print(
+            f"replaying {args.mcap}: {len(replayer.publishers)} topics, rate {options.rate:g}"
+            f"{looping} (Ctrl-C stops)",
+            flush=True,
+        )
         stats = replayer.run(_print_progress)
         time.sleep(0.2)  # let reliable writers deliver the last messages before the node goes away
         topic, at = stats.late_at
-        print(f"done: {sum(stats.counts.values())} messages in {stats.duration:.2f} s "
-              f"(latest {stats.max_lateness * 1e3:.1f} ms behind schedule, {topic} due at "
-              f"{at:.3f} s; longest publish {stats.max_publish * 1e3:.1f} ms; CPU "
-              f"{stats.cpu:.2f} s)", flush=True)
+        print(
+            f"done: {sum(stats.counts.values())} messages in {stats.duration:.2f} s "
+            f"(latest {stats.max_lateness * 1e3:.1f} ms behind schedule, {topic} due at "
+            f"{at:.3f} s; longest publish {stats.max_publish * 1e3:.1f} ms; CPU "
+            f"{stats.cpu:.2f} s)",
+            flush=True,
+        )
         if options.paced and stats.cpu_bound():
-            print(f"{CPU_BOUND_NOTICE}: {stats.cpu / stats.duration:.0%} of a core; this "
-                  f"machine cannot publish these topics at rate {options.rate:g} (try a lower "
-                  "--rate or fewer --topics)", flush=True)
+            print(
+                f"{CPU_BOUND_NOTICE}: {stats.cpu / stats.duration:.0%} of a core; this "
+                f"machine cannot publish these topics at rate {options.rate:g} (try a lower "
+                "--rate or fewer --topics)",
+                flush=True,
+            )
     except ValueError as exc:
         print(f"walkman replay: error: {exc}", file=sys.stderr)
         return 2

@@ -156,8 +156,9 @@ def parse_overrides(items: Sequence[str]) -> dict[str, Any]:
     return out
 
 
-def node_parameters(key: str, entry: Any, base_file: Path | None,
-                    overrides: dict[str, Any]) -> dict[str, Any]:
+def node_parameters(
+    key: str, entry: Any, base_file: Path | None, overrides: dict[str, Any]
+) -> dict[str, Any]:
     """The node's parameters: the original run's, `overrides` on top, use_sim_time as registered.
 
     `startup_readers` is 0: no recorder runs (the capture node is the outputs' only reader). The
@@ -179,8 +180,11 @@ def node_parameters(key: str, entry: Any, base_file: Path | None,
     for name, value in coerced.items():
         if isinstance(base.get(name), float) and type(value) is int:
             coerced[name] = float(value)
-    for name, off in (("startup_readers", 0), ("reference_lockstep", False),
-                      ("estimate_readers", 1)):
+    for name, off in (
+        ("startup_readers", 0),
+        ("reference_lockstep", False),
+        ("estimate_readers", 1),
+    ):
         if name in base:
             base[name] = off
     return {**base, **coerced, "use_sim_time": bool(entry.use_sim_time)}
@@ -196,8 +200,9 @@ def _endpoints(node: Any, key: str) -> tuple[set[str], set[str]] | None:
     return pubs - set(IGNORED), subs - set(IGNORED)
 
 
-def wait_node_ready(node: Any, key: str, process: Any, expected: Sequence[str],
-                    timeout: float) -> tuple[set[str], set[str]]:
+def wait_node_ready(
+    node: Any, key: str, process: Any, expected: Sequence[str], timeout: float
+) -> tuple[set[str], set[str]]:
     """Wait until node `key` has started: endpoints stable for 1 s.
 
     Started means: it subscribes to a topic besides /clock, advertises one of `expected` (if any
@@ -222,8 +227,9 @@ def wait_node_ready(node: Any, key: str, process: Any, expected: Sequence[str],
             if time.monotonic() - stable_since > 1.0:
                 return now
         time.sleep(0.1)
-    raise RuntimeError(f"node {key} not ready after {timeout:.0f} s (endpoints {last}):\n"
-                       f"{process.tail()}")
+    raise RuntimeError(
+        f"node {key} not ready after {timeout:.0f} s (endpoints {last}):\n{process.tail()}"
+    )
 
 
 class _Capture:
@@ -255,11 +261,15 @@ class _Capture:
         for name, info in outputs.items():
             profile = qos_for_topic(name)
             depth = 1 if profile.durability == DurabilityPolicy.TRANSIENT_LOCAL else 1000
-            qos = QoSProfile(depth=depth, reliability=profile.reliability,
-                             durability=profile.durability)
+            qos = QoSProfile(
+                depth=depth, reliability=profile.reliability, durability=profile.durability
+            )
             callback = self._callback(name, prefix + name, info)
-            self.subscriptions.append(node.create_subscription(
-                contract.message_class(info.type), name, callback, qos, raw=True))
+            self.subscriptions.append(
+                node.create_subscription(
+                    contract.message_class(info.type), name, callback, qos, raw=True
+                )
+            )
 
     def _callback(self, name: str, topic: str, info: mcap_io.TopicInfo) -> Callable[[bytes], None]:
         stamped = name in self.stamped
@@ -316,8 +326,9 @@ class LockstepGate:
         self._previous = clock_ns(raw.data)
 
 
-def _output_info(recorded: dict[str, mcap_io.TopicInfo], name: str,
-                 graph_type: str | None) -> mcap_io.TopicInfo:
+def _output_info(
+    recorded: dict[str, mcap_io.TopicInfo], name: str, graph_type: str | None
+) -> mcap_io.TopicInfo:
     """Type and schema of an output: as recorded, else from the topic table / graph + .msg files."""
     if name in recorded:
         return recorded[name]
@@ -330,8 +341,12 @@ def _output_info(recorded: dict[str, mcap_io.TopicInfo], name: str,
     return mcap_io.TopicInfo(name, type_name, 0, "cdr", schema, "ros2msg")
 
 
-def _make_gate(options: RerunOptions, capture: _Capture, outputs: Sequence[str],
-               recorded: dict[str, mcap_io.TopicInfo]) -> LockstepGate | None:
+def _make_gate(
+    options: RerunOptions,
+    capture: _Capture,
+    outputs: Sequence[str],
+    recorded: dict[str, mcap_io.TopicInfo],
+) -> LockstepGate | None:
     """The lockstep gate of the options (None in timed mode).
 
     Raises:
@@ -345,8 +360,9 @@ def _make_gate(options: RerunOptions, capture: _Capture, outputs: Sequence[str],
     if topic is None or topic not in capture.stamped:
         raise ValueError(f"lockstep needs a stamped output; got {topic!r} among {list(outputs)}")
     if CLOCK_TOPIC not in recorded or CLOCK_TOPIC in outputs:
-        raise ValueError("lockstep needs a recorded /clock that the node does not publish; "
-                         "use --mode timed")
+        raise ValueError(
+            "lockstep needs a recorded /clock that the node does not publish; use --mode timed"
+        )
     return LockstepGate(capture, topic, options.lockstep_timeout)
 
 
@@ -393,22 +409,38 @@ def compare(old_path: Path, topic: str, new_path: Path, new_topic: str) -> Topic
     n = sum(g[1] for g in groups.values())
     rms = float(np.sqrt(sum(g[0] for g in groups.values()) / n)) if n else float("nan")
     fields = {k: (float(np.sqrt(g[0] / g[1])), g[2]) for k, g in groups.items()}
-    return TopicDiff(topic, len(old), len(new), len(pairs), rms, max_abs if n else float("nan"),
-                     worst, "stamp" if stamped else "order", fields)
+    return TopicDiff(
+        topic,
+        len(old),
+        len(new),
+        len(pairs),
+        rms,
+        max_abs if n else float("nan"),
+        worst,
+        "stamp" if stamped else "order",
+        fields,
+    )
 
 
 def format_diffs(diffs: Sequence[TopicDiff]) -> str:
     """The differences as an aligned table, the fields that differ indented below each topic."""
     names = [d.topic for d in diffs] + ["    " + k for d in diffs for k in d.fields]
     width = max(len(n) for n in [*names, "topic / field"])
-    lines = [f"  {'topic / field':<{width}} {'old':>7} {'new':>7} {'matched':>8} {'rms':>10} "
-             f"{'max|d|':>10}  worst field"]
+    lines = [
+        f"  {'topic / field':<{width}} {'old':>7} {'new':>7} {'matched':>8} {'rms':>10} "
+        f"{'max|d|':>10}  worst field"
+    ]
     for d in diffs:
-        lines.append(f"  {d.topic:<{width}} {d.old:>7} {d.new:>7} {d.matched:>8} {d.rms:>10.3g} "
-                     f"{d.max_abs:>10.3g}  {d.worst or '-'} (by {d.matched_by})")
+        lines.append(
+            f"  {d.topic:<{width}} {d.old:>7} {d.new:>7} {d.matched:>8} {d.rms:>10.3g} "
+            f"{d.max_abs:>10.3g}  {d.worst or '-'} (by {d.matched_by})"
+        )
         blank = " " * 25
-        lines += [f"  {'    ' + name:<{width}} {blank} {rms:>10.3g} {max_abs:>10.3g}"
-                  for name, (rms, max_abs) in d.fields.items() if max_abs > 0]
+        lines += [
+            f"  {'    ' + name:<{width}} {blank} {rms:>10.3g} {max_abs:>10.3g}"
+            for name, (rms, max_abs) in d.fields.items()
+            if max_abs > 0
+        ]
     return "\n".join(lines)
 
 
@@ -448,8 +480,9 @@ def _write_params(key: str, entry: Any, path: Path, options: RerunOptions, work:
     return out
 
 
-def rerun(path: Path, options: RerunOptions,
-          progress: Callable[[str], None] = log.info) -> RerunResult:
+def rerun(
+    path: Path, options: RerunOptions, progress: Callable[[str], None] = log.info
+) -> RerunResult:
     """Re-run `options.node` on the recording `path`; write the merged MCAP and compare outputs.
 
     Runs on a private ROS domain (locked, see `processes.allocate_domain_id`), localhost discovery,
@@ -481,10 +514,19 @@ def rerun(path: Path, options: RerunOptions,
     try:
         env = pr.node_environment(domain, work / "ros_log")
         with _ros_session(domain) as node, pr.ProcessGroup(work, env) as group:
-            argv = [sys.executable, "-m", entry.module, "--ros-args", "-r", f"__node:={key}",
-                    "--params-file", str(params_file)]
-            progress(f"starting {key} ({entry.module}) on ROS domain {domain}; "
-                     f"log {work / key}.log")
+            argv = [
+                sys.executable,
+                "-m",
+                entry.module,
+                "--ros-args",
+                "-r",
+                f"__node:={key}",
+                "--params-file",
+                str(params_file),
+            ]
+            progress(
+                f"starting {key} ({entry.module}) on ROS domain {domain}; log {work / key}.log"
+            )
             process = group.start(pr.NodeSpec(key, argv))
             pubs, subs = wait_node_ready(node, key, process, expected, options.ready_timeout)
             outputs = sorted(options.outputs if options.outputs is not None else pubs)
@@ -493,11 +535,16 @@ def rerun(path: Path, options: RerunOptions,
             graph = dict(node.get_topic_names_and_types())
             infos = {n: _output_info(recorded, n, (graph.get(n) or [None])[0]) for n in outputs}
             produced = set(outputs) | pubs | set(expected)  # never fed back, even if not compared
-            inputs = [n for n, t in recorded.items()
-                      if t.count and n not in produced and not n.startswith(options.prefix + "/")]
+            inputs = [
+                n
+                for n, t in recorded.items()
+                if t.count and n not in produced and not n.startswith(options.prefix + "/")
+            ]
             fed = sorted(set(inputs) & subs)
-            progress(f"outputs {outputs}; feeding {len(inputs)} recorded topics "
-                     f"({', '.join(fed) or 'none'} subscribed by {key})")
+            progress(
+                f"outputs {outputs}; feeding {len(inputs)} recorded topics "
+                f"({', '.join(fed) or 'none'} subscribed by {key})"
+            )
             capture = _Capture(node, infos, options.prefix)
             gate = _make_gate(options, capture, outputs, recorded)
             mode = f"lockstep on {gate.topic}" if gate else f"timed, rate {options.rate:g}"
@@ -515,13 +562,26 @@ def rerun(path: Path, options: RerunOptions,
     return RerunResult(out, inputs, outputs, diffs, work / f"{key}.log")
 
 
-def _feed(node: Any, path: Path, options: RerunOptions, inputs: list[str], fed: list[str],
-          capture: _Capture, gate: LockstepGate | None, progress: Callable[[str], None]) -> None:
+def _feed(
+    node: Any,
+    path: Path,
+    options: RerunOptions,
+    inputs: list[str],
+    fed: list[str],
+    capture: _Capture,
+    gate: LockstepGate | None,
+    progress: Callable[[str], None],
+) -> None:
     """Replay `inputs` into the node (after its subscriptions matched); let its outputs settle."""
     replay_options = ReplayOptions(
-        rate=options.rate, topics=tuple(inputs), clock=CLOCK_TOPIC not in capture.topics,
-        timeline="log" if CLOCK_TOPIC in capture.topics else "auto", wait_for=tuple(fed),
-        delay=0.5, paced=gate is None)
+        rate=options.rate,
+        topics=tuple(inputs),
+        clock=CLOCK_TOPIC not in capture.topics,
+        timeline="log" if CLOCK_TOPIC in capture.topics else "auto",
+        wait_for=tuple(fed),
+        delay=0.5,
+        paced=gate is None,
+    )
     replayer = Replayer(node, path, replay_options, gate=gate)
     capture.replayer = replayer
     deadline = time.monotonic() + 10.0
@@ -534,28 +594,50 @@ def _feed(node: Any, path: Path, options: RerunOptions, inputs: list[str], fed: 
     while time.monotonic() - capture.last_arrival < options.settle:
         time.sleep(0.05)
     if gate is not None and gate.timeouts:
-        progress(f"WARNING: {gate.timeouts} of {gate.ticks} ticks not answered within "
-                 f"{options.lockstep_timeout:g} s")
+        progress(
+            f"WARNING: {gate.timeouts} of {gate.ticks} ticks not answered within "
+            f"{options.lockstep_timeout:g} s"
+        )
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The `walkman rerun` argument parser."""
-    parser = argparse.ArgumentParser(prog="walkman rerun", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        prog="walkman rerun",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     add = parser.add_argument
     add("mcap", type=Path, help="recorded run (walkman run.mcap or rosbag2 .mcap)")
     add("--node", required=True, help="registry key (standing_controller, wbc, ...) or module")
-    add("--set", action="extend", nargs="+", default=[], metavar="NAME=VALUE",
-        help="parameter overrides (values parsed as YAML), e.g. --set kp=300 mpc.horizon=16")
+    add(
+        "--set",
+        action="extend",
+        nargs="+",
+        default=[],
+        metavar="NAME=VALUE",
+        help="parameter overrides (values parsed as YAML), e.g. --set kp=300 mpc.horizon=16",
+    )
     add("--out", type=Path, help="output MCAP (default RUN_DIR/rerun_KEY.mcap)")
-    add("--outputs", nargs="+", metavar="TOPIC",
-        help="the node's output topics (default: topic table + what it advertises)")
+    add(
+        "--outputs",
+        nargs="+",
+        metavar="TOPIC",
+        help="the node's output topics (default: topic table + what it advertises)",
+    )
     add("--params-file", type=Path, help="original parameters (default RUN_DIR/params/KEY.yaml)")
-    add("--mode", choices=MODES, default="auto",
+    add(
+        "--mode",
+        choices=MODES,
+        default="auto",
         help="lockstep: next tick once the node answered (controllers); timed: recorded timing "
-             "x --rate (planners); auto: lockstep if it outputs /joint_command")
-    add("--lockstep-topic", metavar="TOPIC",
-        help="output answering each tick (default /joint_command, else the first stamped one)")
+        "x --rate (planners); auto: lockstep if it outputs /joint_command",
+    )
+    add(
+        "--lockstep-topic",
+        metavar="TOPIC",
+        help="output answering each tick (default /joint_command, else the first stamped one)",
+    )
     add("--rate", type=float, default=1.0, help="timed mode: replay speed factor (default 1)")
     add("--prefix", default="/rerun", help="topic prefix of the new outputs (default /rerun)")
     return parser
@@ -568,9 +650,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         if not args.mcap.is_file():
             raise ValueError(f"no such file: {args.mcap}")
         options = RerunOptions(
-            node=args.node, overrides=parse_overrides(args.set), out=args.out,
-            outputs=tuple(args.outputs) if args.outputs else None, params_file=args.params_file,
-            mode=args.mode, lockstep_topic=args.lockstep_topic, rate=args.rate, prefix=args.prefix)
+            node=args.node,
+            overrides=parse_overrides(args.set),
+            out=args.out,
+            outputs=tuple(args.outputs) if args.outputs else None,
+            params_file=args.params_file,
+            mode=args.mode,
+            lockstep_topic=args.lockstep_topic,
+            rate=args.rate,
+            prefix=args.prefix,
+        )
         result = rerun(args.mcap, options, progress=lambda line: print(line, flush=True))
     except (ValueError, WalkmanError) as exc:
         print(f"walkman rerun: error: {exc}", file=sys.stderr)

@@ -101,14 +101,18 @@ def remove_zombie_segments(
             os.close(fd)
     # No lock file at all: a port a writer re-created for a dead reader (Fast DDS opens a
     # reader's port to write to it, creating it if missing) or a mutex whose port was removed.
-    unowned = [(p, p.name) for p in directory.glob(f"{PREFIX}*")
-               if not p.name.endswith(LOCK_SUFFIX)]
-    unowned += [(p, p.name[len("sem."): -len("_mutex")])
-                for p in directory.glob(f"sem.{PREFIX}*_mutex")]
+    unowned = [
+        (p, p.name) for p in directory.glob(f"{PREFIX}*") if not p.name.endswith(LOCK_SUFFIX)
+    ]
+    unowned += [
+        (p, p.name[len("sem.") : -len("_mutex")]) for p in directory.glob(f"sem.{PREFIX}*_mutex")
+    ]
     for path, name in sorted(unowned):
         try:
-            if (not (directory / f"{name}{LOCK_SUFFIX}").exists()
-                    and now - path.stat().st_mtime >= min_age):
+            if (
+                not (directory / f"{name}{LOCK_SUFFIX}").exists()
+                and now - path.stat().st_mtime >= min_age
+            ):
                 path.unlink()
                 removed.append(path.name)
         except FileNotFoundError:
@@ -121,7 +125,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="walkman shm-clean",
         description="Remove the Fast DDS shared-memory files of killed processes. Run it when no "
-        "ROS 2 process is running: a live one keeps its mapping of a removed port.")
+        "ROS 2 process is running: a live one keeps its mapping of a removed port.",
+    )
     parser.add_argument("--dir", type=Path, default=SHM, help="where the segments are")
     args = parser.parse_args(argv)
     removed = remove_zombie_segments(args.dir)

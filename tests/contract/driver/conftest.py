@@ -12,8 +12,8 @@ from __future__ import annotations
 import gc
 import os
 import time
-from pathlib import Path
 from collections.abc import Iterator
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -94,7 +94,11 @@ def driver(
     tmp = tmp_path_factory.mktemp("driver")
     domain, lock_fd = allocate_domain_id(lo=101, hi=232)
     env = node_environment(domain, tmp / "ros_log")
-    names = ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_LOCALHOST_ONLY", "FASTRTPS_DEFAULT_PROFILES_FILE")
+    names = (
+        "ROS_AUTOMATIC_DISCOVERY_RANGE",
+        "ROS_LOCALHOST_ONLY",
+        "FASTRTPS_DEFAULT_PROFILES_FILE",
+    )
     saved = {k: os.environ.get(k) for k in names}
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"  # the probe discovers like the driver
     os.environ.pop("ROS_LOCALHOST_ONLY", None)
@@ -102,7 +106,9 @@ def driver(
         profile = str(Path(__file__).resolve().parents[2] / "fastdds_udp_profile.xml")
         env.pop("ROS_AUTOMATIC_DISCOVERY_RANGE", None)
         os.environ.pop("ROS_AUTOMATIC_DISCOVERY_RANGE", None)
-        env["FASTRTPS_DEFAULT_PROFILES_FILE"] = os.environ["FASTRTPS_DEFAULT_PROFILES_FILE"] = profile
+        env["FASTRTPS_DEFAULT_PROFILES_FILE"] = os.environ["FASTRTPS_DEFAULT_PROFILES_FILE"] = (
+            profile
+        )
     # The probe answers the driver from a thread of this process: a full garbage collection over
     # the recorded messages would stall it past the command timeout (and the driver would damp).
     gc_was_enabled = gc.isenabled()
@@ -168,9 +174,14 @@ def hold(driver: tuple[DriverProcess, Probe], driver_options: DriverOptions) -> 
         if start == START_TRIES or not damped:
             # judged on the probe's own answers since its first of this start: late answers
             # skip, answers on time fail
-            require_no_damping(process, before, what, probe,
-                               probe.sent[0] if probe.sent else None,
-                               driver_options.command_timeout)
+            require_no_damping(
+                process,
+                before,
+                what,
+                probe,
+                probe.sent[0] if probe.sent else None,
+                driver_options.command_timeout,
+            )
             pytest.fail(
                 f"the robot does not stand under the hold command: F_z {fz} N, "
                 f"m g = {weight:.0f} N (start {start}, damped {damped}); driver output:\n"
@@ -211,9 +222,7 @@ _outcomes: dict[str, tuple[str, str]] = {}
 
 
 def pytest_collection_finish(session: pytest.Session) -> None:
-    _suite.update(
-        i.nodeid for i in session.items if str(i.path).startswith(SUITE_DIR + os.sep)
-    )
+    _suite.update(i.nodeid for i in session.items if str(i.path).startswith(SUITE_DIR + os.sep))
 
 
 def pytest_runtest_logreport(report: pytest.TestReport) -> None:

@@ -238,7 +238,7 @@ class Probe:
         The probe answers each state as it arrives: a gap means its answers were late (this process
         starved, or the states came late), whatever a driver does.
         """
-        sent = self.sent[bisect.bisect_left(self.sent, since):]
+        sent = self.sent[bisect.bisect_left(self.sent, since) :]
         return float(np.diff([since, *sent, time.monotonic()]).max())
 
     def _decode(self, name: str, data: bytes) -> Any:

@@ -115,9 +115,12 @@ def test_realtime_rate(
         if cpu0 is not None and cpu1 is not None:
             used = (cpu1 - cpu0) / (time.monotonic() - t0)
     load, cpus = os.getloadavg()[0], os.cpu_count() or 1
-    figures = (f"the driver made {rate:.0f} ticks per wall second{first}, real-time factor "
-               f"{rtf:.2f}; load {load:.1f} on {cpus} CPUs" + (f", {share}" if share else "")
-               + ("" if used is None else f"; the driver used {used:.2f} cores"))
+    figures = (
+        f"the driver made {rate:.0f} ticks per wall second{first}, real-time factor "
+        f"{rtf:.2f}; load {load:.1f} on {cpus} CPUs"
+        + (f", {share}" if share else "")
+        + ("" if used is None else f"; the driver used {used:.2f} cores")
+    )
     if rate < expected:
         if load >= cpus or (share is not None and share.starved):
             pytest.skip(f"machine overloaded: {figures}; the rate is not judged")

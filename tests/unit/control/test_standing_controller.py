@@ -23,13 +23,18 @@ GRAVITY = 9.81
 SOLES = ("l_sole", "r_sole")
 
 
-def _readings(names: tuple[str, ...], q: np.ndarray, quat_xyzw: np.ndarray | None = None,
-              t: float = 1.234) -> SensorReadings:
+def _readings(
+    names: tuple[str, ...], q: np.ndarray, quat_xyzw: np.ndarray | None = None, t: float = 1.234
+) -> SensorReadings:
     n = len(names)
     imu = ImuRecord(t) if quat_xyzw is None else ImuRecord(t, quat_world_imu=np.asarray(quat_xyzw))
-    return SensorReadings(t, JointStateRecord(t, tuple(names), np.asarray(q, float), np.zeros(n),
-                                              np.zeros(n)),
-                          imu, WrenchRecord(t, "l_foot_ft"), WrenchRecord(t, "r_foot_ft"))
+    return SensorReadings(
+        t,
+        JointStateRecord(t, tuple(names), np.asarray(q, float), np.zeros(n), np.zeros(n)),
+        imu,
+        WrenchRecord(t, "l_foot_ft"),
+        WrenchRecord(t, "r_foot_ft"),
+    )
 
 
 def _sole_wrenches(model: pin.Model, q: np.ndarray, tau: np.ndarray) -> np.ndarray:
@@ -38,8 +43,9 @@ def _sole_wrenches(model: pin.Model, q: np.ndarray, tau: np.ndarray) -> np.ndarr
     g = pin.computeGeneralizedGravity(model, data, q)
     pin.computeJointJacobians(model, data, q)
     pin.updateFramePlacements(model, data)
-    jac = np.vstack([pin.getFrameJacobian(model, data, model.getFrameId(f), pin.LOCAL)
-                     for f in SOLES])
+    jac = np.vstack(
+        [pin.getFrameJacobian(model, data, model.getFrameId(f), pin.LOCAL) for f in SOLES]
+    )
     rhs = g - np.r_[np.zeros(6), tau]
     lam, *_ = np.linalg.lstsq(jac.T, rhs, rcond=None)
     assert np.abs(jac.T @ lam - rhs).max() < 1e-8, "g - S^T tau is not a sole-contact wrench"
@@ -53,7 +59,7 @@ def _rnea_with_sole_wrenches(model: pin.Model, q: np.ndarray, lam: np.ndarray) -
     fext = [pin.Force.Zero() for _ in range(model.njoints)]
     for k, name in enumerate(SOLES):
         frame = model.frames[model.getFrameId(name)]
-        fext[frame.parentJoint] += frame.placement.act(pin.Force(lam[6 * k: 6 * k + 6]))
+        fext[frame.parentJoint] += frame.placement.act(pin.Force(lam[6 * k : 6 * k + 6]))
     nv = model.nv
     return pin.rnea(model, data, q, np.zeros(nv), np.zeros(nv), fext)
 
@@ -93,10 +99,11 @@ def test_feed_forward_at_the_standing_posture_balances_gravity_on_both_soles(set
     data = model.createData()
     pin.computeJointJacobians(model, data, q_stand)
     pin.updateFramePlacements(model, data)
-    jac_base = np.vstack([pin.getFrameJacobian(model, data, model.getFrameId(f), pin.LOCAL)[:, :6]
-                          for f in SOLES])
+    jac_base = np.vstack(
+        [pin.getFrameJacobian(model, data, model.getFrameId(f), pin.LOCAL)[:, :6] for f in SOLES]
+    )
     _, s, vt = np.linalg.svd(jac_base.T)
-    null = vt[len(s[s > 1e-9]):]
+    null = vt[len(s[s > 1e-9]) :]
     assert null.shape[0] == 6
     np.testing.assert_allclose(null @ lam, 0.0, atol=1e-6)
     knee = [tau[names.index(n)] for n in ("LKneeSag", "RKneeSag")]
@@ -136,13 +143,13 @@ def test_feed_forward_follows_the_imu_tilt_and_the_message_order(setup) -> None:
     assert np.abs(tau - upright).max() > 1.0  # the tilt is used, not ignored
     yawed = pin.Quaternion(pin.rpy.rpyToMatrix(0.05, -0.08, -1.0))
     tau_yawed = controller.step(
-        _readings(names, q_stand[7:], [yawed.x, yawed.y, yawed.z, yawed.w])).tau_ref
+        _readings(names, q_stand[7:], [yawed.x, yawed.y, yawed.z, yawed.w])
+    ).tau_ref
     np.testing.assert_allclose(tau_yawed, tau, atol=1e-6)  # gravity does not depend on yaw
 
     # joints in another order on the wire: answered in the controller's (model) order, same law
     perm = np.arange(len(names))[::-1]
-    shuffled = controller.step(
-        _readings(tuple(np.array(names)[perm]), q_stand[7:][perm], quat))
+    shuffled = controller.step(_readings(tuple(np.array(names)[perm]), q_stand[7:][perm], quat))
     assert shuffled.names == names
     np.testing.assert_allclose(shuffled.tau_ref, tau, atol=1e-12)
 
@@ -175,7 +182,11 @@ def test_gravity_compensation_is_the_minimum_norm_static_balance() -> None:
     g = pin.computeGeneralizedGravity(model, data, q)
     pin.computeJointJacobians(model, data, q)
     pin.updateFramePlacements(model, data)
-    jac = np.vstack([pin.getFrameJacobian(model, data, model.getFrameId(f), pin.LOCAL)
-                     for f in ("l_sole", "r_sole")])
+    jac = np.vstack(
+        [
+            pin.getFrameJacobian(model, data, model.getFrameId(f), pin.LOCAL)
+            for f in ("l_sole", "r_sole")
+        ]
+    )
     lam = np.linalg.lstsq(jac[:, :6].T, g[:6], rcond=None)[0]
     np.testing.assert_allclose(tau, g[6:] - jac[:, 6:].T @ lam, atol=1e-9)

@@ -24,8 +24,10 @@ class _Config:
 @pytest.fixture()
 def context():
     ctx = rclpy.Context()
-    rclpy.init(context=ctx, args=["--ros-args", "-p", "names:=[LKneeSag, RKneeSag]",
-                                  "-p", "angles:=[0.05, 0.05]"])
+    rclpy.init(
+        context=ctx,
+        args=["--ros-args", "-p", "names:=[LKneeSag, RKneeSag]", "-p", "angles:=[0.05, 0.05]"],
+    )
     yield ctx
     ctx.try_shutdown()
 

@@ -44,9 +44,12 @@ def context(monkeypatch: pytest.MonkeyPatch):
 
 
 def _plan(t0: float) -> FootstepPlanRecord:
-    steps = tuple(FootstepRecord(side, Pose(np.array([x, HALF if side == LEFT else -HALF, 0.0])),
-                                 0.05, 0.6, 0.2)
-                  for side, x in [(RIGHT, 0.3), (LEFT, 0.6), (RIGHT, 0.9)])
+    steps = tuple(
+        FootstepRecord(
+            side, Pose(np.array([x, HALF if side == LEFT else -HALF, 0.0])), 0.05, 0.6, 0.2
+        )
+        for side, x in [(RIGHT, 0.3), (LEFT, 0.6), (RIGHT, 0.9)]
+    )
     return FootstepPlanRecord(t0, "odom", steps)
 
 
@@ -62,10 +65,16 @@ def test_node_publishes_the_moved_touchdown(context: rclpy.Context) -> None:
     estimate_pub = make_publisher(driver, topics.ESTIMATED_STATE)
     plan_pub = make_publisher(driver, topics.ACTIVE_PLAN)
     inbox: list[FootstepPlanRecord] = []
-    make_subscription(driver, topics.FOOTSTEPS,
-                      lambda m: inbox.append(cv.footstep_plan_from_ros(m)))
-    node = ForwardModelReplannerNode(context=context, parameter_overrides=[
-        Parameter("rate", value=200.0), Parameter("model.lateral_search.max_iterations", value=4)])
+    make_subscription(
+        driver, topics.FOOTSTEPS, lambda m: inbox.append(cv.footstep_plan_from_ros(m))
+    )
+    node = ForwardModelReplannerNode(
+        context=context,
+        parameter_overrides=[
+            Parameter("rate", value=200.0),
+            Parameter("model.lateral_search.max_iterations", value=4),
+        ],
+    )
     assert node.replanner.lateral.config.max_iterations == 4  # nested parameters reach the config
     assert node.replanner.lateral.config.tolerance == 0.02  # nested defaults: the lateral ones
     assert node.replanner.sagittal.config.max_iterations == 10

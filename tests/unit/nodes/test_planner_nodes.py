@@ -60,6 +60,8 @@ def keep(node: Node) -> Node:
     """Register a node for destruction at the end of the test."""
     _NODES.append(node)
     return node
+
+
 L = FC.half_foot_distance
 COM_Z = 0.92
 
@@ -254,8 +256,10 @@ def test_mpc_planner_walks_the_active_plan(context: rclpy.Context) -> None:
 def test_both_nodes_walk_a_velocity_command_together(context: rclpy.Context, strategy: str) -> None:
     sequencer = FootstepSequencer(FootstepSequencerConfig(footsteps=FC))
     footsteps = keep(FootstepPlannerNode(sequencer, context=context))
-    overrides = [Parameter("walking.replanning.strategy", value=strategy),
-                 Parameter("walking.footsteps.half_foot_distance", value=L)]
+    overrides = [
+        Parameter("walking.replanning.strategy", value=strategy),
+        Parameter("walking.footsteps.half_foot_distance", value=L),
+    ]
     mpc = keep(MpcPlannerNode(context=context, parameter_overrides=overrides))
     assert mpc.config.walking.replanning.strategy == strategy
     d = Driver(context, footsteps, mpc)
@@ -335,18 +339,33 @@ def test_mpc_planner_answers_every_estimate_once(context: rclpy.Context) -> None
 
 
 def test_mpc_planner_with_a_reference_period_answers_its_first_estimate_only(
-        context: rclpy.Context) -> None:
+    context: rclpy.Context,
+) -> None:
     """reference_period 3 ms: the estimates of 0, 3 and 6 ms are answered (a repeated one again),
     the others not: the wbc carries the last reference forward."""
     stance = (FootPose(np.array([0.0, L, 0.0])), FootPose(np.array([0.0, -L, 0.0])))
     generator = WalkingPatternGenerator(WalkingPatternConfig(footsteps=FC), 0.0, *stance)
-    mpc = keep(MpcPlannerNode(generator, context=context, parameter_overrides=[
-        Parameter("reference_period", value=0.003)]))
+    mpc = keep(
+        MpcPlannerNode(
+            generator,
+            context=context,
+            parameter_overrides=[Parameter("reference_period", value=0.003)],
+        )
+    )
     d = Driver(context, mpc)
     d.matched(topics.ESTIMATED_STATE.name)
     # (stamp, references by then): a repeat is answered again if it was answered; 2 ms late: not
-    sent = [(0.0, 1), (0.001, 1), (0.002, 1), (0.003, 2), (0.003, 3), (0.004, 3), (0.005, 3),
-            (0.006, 4), (0.002, 4)]
+    sent = [
+        (0.0, 1),
+        (0.001, 1),
+        (0.002, 1),
+        (0.003, 2),
+        (0.003, 3),
+        (0.004, 3),
+        (0.005, 3),
+        (0.006, 4),
+        (0.002, 4),
+    ]
     for t, n in sent:
         d.estimate(t)
         d.spin_until(lambda n=n: len(d.references) >= n, what=f"reference {n} at {t}")

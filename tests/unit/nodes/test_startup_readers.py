@@ -10,7 +10,7 @@ from walkman_locomotion.orchestrator.launch import plan_run
 from walkman_locomotion.orchestrator.registry import NODE_MODULES, NODE_READY, RECORDER, SIM_BRIDGE
 from walkman_locomotion.scenario.loader import load_scenario
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
+ROOT = next(p for p in pathlib.Path(__file__).resolve().parents if (p / "pyproject.toml").exists())
 
 
 def test_the_orchestrator_waits_for_the_line_the_nodes_print() -> None:
@@ -37,8 +37,14 @@ def test_unmatched_publishers_ignores_rclpys_own() -> None:
     def pub(topic: str, readers: int) -> SimpleNamespace:
         return SimpleNamespace(topic_name=topic, get_subscription_count=lambda: readers)
 
-    node = SimpleNamespace(publishers=[pub("/parameter_events", 0), pub("/rosout", 0),
-                                       pub("/joint_command", 1), pub("/wbc/diagnostics", 2)])
+    node = SimpleNamespace(
+        publishers=[
+            pub("/parameter_events", 0),
+            pub("/rosout", 0),
+            pub("/joint_command", 1),
+            pub("/wbc/diagnostics", 2),
+        ]
+    )
     assert common.unmatched_publishers(node, 0) == []
     assert common.unmatched_publishers(node, 2) == ["/joint_command"]
 
@@ -48,8 +54,9 @@ def test_what_the_nodes_journal_the_recorder_merges_and_does_not_subscribe(
 ) -> None:
     walk = load_scenario(ROOT / "scenarios" / "walk_forward.yaml")
     plan = {p.key: p.params for p in plan_run(walk, tmp_path, "lockstep")}
-    journaled = {k: p["journal_topics"].split(",") for k, p in plan.items()
-                 if "journal_topics" in p}
+    journaled = {
+        k: p["journal_topics"].split(",") for k, p in plan.items() if "journal_topics" in p
+    }
     assert journaled == {k: list(NODE_MODULES[k].journaled) for k in journaled}
     assert set(journaled) == {SIM_BRIDGE, "wbc", "mpc_planner"}
     recorder = plan[RECORDER]

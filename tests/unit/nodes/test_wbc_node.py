@@ -145,8 +145,10 @@ def test_wbc_node_in_reference_lockstep_waits_for_the_reference_of_its_last_esti
 ) -> None:
     """reference_lockstep: the state of tick k is answered once the reference stamped with the
     estimate of tick k-1 has arrived, not before; without it, after reference_timeout (wall)."""
-    overrides = [Parameter("reference_lockstep", value=True),
-                 Parameter("reference_timeout", value=0.5)]
+    overrides = [
+        Parameter("reference_lockstep", value=True),
+        Parameter("reference_timeout", value=0.5),
+    ]
     sim, driver, pubs, inbox, node, executor, spin = _lockstep_rig(context, overrides)
 
     readings = sim.reset()
@@ -174,8 +176,11 @@ def test_wbc_node_with_reference_lag_2_answers_queued_states_in_order(
     """reference_lag 2 (a simulator with command_delay 1 sends states 1 and 2 back to back): every
     state is answered, in order, tick k with the reference of the estimate of k-2; a reference
     that never comes (its estimate lost) is replaced by a later estimate's, without a timeout."""
-    overrides = [Parameter("reference_lockstep", value=True), Parameter("reference_lag", value=2),
-                 Parameter("reference_timeout", value=5.0)]
+    overrides = [
+        Parameter("reference_lockstep", value=True),
+        Parameter("reference_lag", value=2),
+        Parameter("reference_timeout", value=5.0),
+    ]
     sim, driver, pubs, inbox, node, executor, spin = _lockstep_rig(context, overrides)
 
     def publish_reference(k: int) -> None:  # the reference of the estimate of tick k
@@ -207,9 +212,12 @@ def test_wbc_node_with_a_reference_period_waits_only_for_the_planned_estimates(
 ) -> None:
     """reference_period 3 ms, lag 2: tick k uses the reference of the last estimate the planner
     answers (the first of each 3 ms) by k-2: ticks 1-4 that of 0 ms, tick 5 waits for 3 ms's."""
-    overrides = [Parameter("reference_lockstep", value=True), Parameter("reference_lag", value=2),
-                 Parameter("reference_period", value=0.003),
-                 Parameter("reference_timeout", value=5.0)]
+    overrides = [
+        Parameter("reference_lockstep", value=True),
+        Parameter("reference_lag", value=2),
+        Parameter("reference_period", value=0.003),
+        Parameter("reference_timeout", value=5.0),
+    ]
     sim, driver, pubs, inbox, node, executor, spin = _lockstep_rig(context, overrides)
 
     def publish_reference(k: int) -> None:  # the reference of the estimate of tick k
@@ -236,8 +244,20 @@ def _publish_reference_of(pubs: dict, est) -> None:  # noqa: ANN001
     from walkman_msgs_py.records import FootTarget, LocomotionReferenceRecord
 
     feet = (FootTarget(est.soles[0]), FootTarget(est.soles[1]))
-    pubs[topics.REFERENCE.name].publish(cv.reference_to_ros(LocomotionReferenceRecord(
-        est.t, est.p_com, np.zeros(3), np.zeros(3), est.p_com, est.base.quat, feet, (True, True))))
+    pubs[topics.REFERENCE.name].publish(
+        cv.reference_to_ros(
+            LocomotionReferenceRecord(
+                est.t,
+                est.p_com,
+                np.zeros(3),
+                np.zeros(3),
+                est.p_com,
+                est.base.quat,
+                feet,
+                (True, True),
+            )
+        )
+    )
 
 
 def _answer_tick_0(pubs: dict, readings, inbox: dict, spin) -> None:  # noqa: ANN001
@@ -256,13 +276,25 @@ def _lockstep_rig(context: rclpy.Context, overrides: list):  # noqa: ANN202
     the driver publishes the sensors and the reference, collects commands and estimates."""
     sim = MujocoSimulator(SimConfig(variant="lower_body"))
     driver = Node("driver", context=context)
-    pubs = {t.name: make_publisher(driver, t) for t in (
-        topics.JOINT_STATES, topics.IMU, topics.LEFT_FT, topics.RIGHT_FT, topics.REFERENCE)}
+    pubs = {
+        t.name: make_publisher(driver, t)
+        for t in (
+            topics.JOINT_STATES,
+            topics.IMU,
+            topics.LEFT_FT,
+            topics.RIGHT_FT,
+            topics.REFERENCE,
+        )
+    }
     inbox: dict[str, list] = {"cmd": [], "est": []}
     make_subscription(
-        driver, topics.JOINT_COMMAND, lambda m: inbox["cmd"].append(cv.joint_command_from_ros(m)))
-    make_subscription(driver, topics.ESTIMATED_STATE,
-                      lambda m: inbox["est"].append(cv.estimated_state_from_ros(m)))
+        driver, topics.JOINT_COMMAND, lambda m: inbox["cmd"].append(cv.joint_command_from_ros(m))
+    )
+    make_subscription(
+        driver,
+        topics.ESTIMATED_STATE,
+        lambda m: inbox["est"].append(cv.estimated_state_from_ros(m)),
+    )
     node = WbcNode(context=context, parameter_overrides=overrides)
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(driver)

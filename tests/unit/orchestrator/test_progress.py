@@ -45,12 +45,17 @@ def bridge_lines() -> list[str]:
 
 def test_parses_the_bridge_progress_lines() -> None:
     lines = bridge_lines()
-    assert lines == ["PROGRESS sim_time=0.250 rtf=0.250", "PROGRESS sim_time=0.500 rtf=0.250",
-                     "PROGRESS sim_time=0.750 rtf=0.250"]
+    assert lines == [
+        "PROGRESS sim_time=0.250 rtf=0.250",
+        "PROGRESS sim_time=0.500 rtf=0.250",
+        "PROGRESS sim_time=0.750 rtf=0.250",
+    ]
     assert [parse_progress(line) for line in lines] == [(0.25, 0.25), (0.5, 0.25), (0.75, 0.25)]
     # as the orchestrator reads it: after the ROS log prefix
     assert parse_progress("[INFO] [1.2] [sim_bridge]: PROGRESS sim_time=2.5e1 rtf=1.5") == (
-        25.0, 1.5)
+        25.0,
+        1.5,
+    )
     nan = parse_progress("PROGRESS sim_time=0.000 rtf=nan")
     assert nan is not None and nan[1] != nan[1]
     assert parse_progress("PROGRESS rtf=1") is None and parse_progress("hello") is None
@@ -101,7 +106,7 @@ def test_terminal_redraws_one_line_in_place(clock: Clock) -> None:
     assert text.endswith("sim   0.750/0.75 s  rtf  0.25  wall    0.0 s")
     console.line("wbc", "[WARN] late reference")
     # the node line replaces the progress line, then the progress line comes back below it
-    assert out.getvalue()[len(text):] == (
+    assert out.getvalue()[len(text) :] == (
         "\r\033[K[wbc] [WARN] late reference\n\r\033[Ksim   0.750/0.75 s  rtf  0.25  wall    0.0 s"
     )
     console.close()
@@ -112,9 +117,18 @@ def test_quiet_shows_only_warnings_errors_and_tracebacks(clock: Clock) -> None:
     out = io.StringIO()
     console = Console(stream=out, quiet=True, plain_period=1e9)
     clock.t = 0.0  # no periodic progress line
-    for text in ("[INFO] ready", "[WARN] late", "[ERROR] bad", "Traceback (most recent call last):",
-                 "[FATAL] gone", "PROGRESS sim_time=1.000 rtf=1.000"):
+    for text in (
+        "[INFO] ready",
+        "[WARN] late",
+        "[ERROR] bad",
+        "Traceback (most recent call last):",
+        "[FATAL] gone",
+        "PROGRESS sim_time=1.000 rtf=1.000",
+    ):
         console.line("node", text)
     assert out.getvalue().splitlines() == [
-        "[node] [WARN] late", "[node] [ERROR] bad", "[node] Traceback (most recent call last):",
-        "[node] [FATAL] gone"]
+        "[node] [WARN] late",
+        "[node] [ERROR] bad",
+        "[node] Traceback (most recent call last):",
+        "[node] [FATAL] gone",
+    ]

@@ -22,7 +22,7 @@ from walkman_locomotion.scenario.schedule import (
 )
 from walkman_locomotion.scenario.schema import FootstepCommand, VelocityCommand
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
+ROOT = next(p for p in pathlib.Path(__file__).resolve().parents if (p / "pyproject.toml").exists())
 SCENARIO = """\
 name: launch_case
 duration: 2.0
@@ -217,7 +217,9 @@ def test_the_planners_share_one_process_with_a_parameter_section_each(
     assert set(sections) == {"/mpc_planner", "/footstep_planner"}
     assert sections["/footstep_planner"]["ros__parameters"]["decision_period"] == 0.1
     assert sections["/mpc_planner"]["ros__parameters"]["plan_delay"] == 0.02
-    own = dict(NODE_MODULES, mpc_planner=dataclasses.replace(
-        NODE_MODULES["mpc_planner"], module="my_planner"))
+    own = dict(
+        NODE_MODULES,
+        mpc_planner=dataclasses.replace(NODE_MODULES["mpc_planner"], module="my_planner"),
+    )
     apart = {p.key for p in plan_run(walk, tmp_path, "lockstep", own)}
     assert {"footstep_planner", "mpc_planner"} <= apart  # a replaced module runs on its own

@@ -36,7 +36,9 @@ def test_a_journal_reads_back_what_was_written_at_its_stamps(tmp_path: pathlib.P
     write_journal(path, range(5))
     messages = list(read_journal(path))
     assert [(m.topic, m.log_time) for m in messages[:2]] == [
-        ("/joint_states", 0), ("/ground_truth/odom", 0)]
+        ("/joint_states", 0),
+        ("/ground_truth/odom", 0),
+    ]
     assert [m.log_time for m in messages[::2]] == [k * MS for k in range(5)]
     assert messages[2].data == joint_state(MS, 0.001)
     assert messages[3].type_name == "nav_msgs/msg/Odometry"
@@ -77,13 +79,19 @@ def test_the_recorder_merges_journals_with_what_it_subscribed_in_log_time_order(
     rec.append(c_clock, clock(30 * MS))
     rec.close()
     with out.open("rb") as f:
-        rows = [(c.topic, m.log_time, m.sequence) for _, c, m in make_reader(f).iter_messages(
-            log_time_order=False)]
+        rows = [
+            (c.topic, m.log_time, m.sequence)
+            for _, c, m in make_reader(f).iter_messages(log_time_order=False)
+        ]
     assert [t for _, t, _ in rows] == sorted(t for _, t, _ in rows)  # file order = log time
     topics = [topic for topic, _, _ in rows]
     assert {t: topics.count(t) for t in set(topics)} == {
-        "/joint_states": 50, "/ground_truth/odom": 50, "/clock": 50, "/robot_description": 1,
-        "/clock_copy": 1}
+        "/joint_states": 50,
+        "/ground_truth/odom": 50,
+        "/clock": 50,
+        "/robot_description": 1,
+        "/clock_copy": 1,
+    }
     assert ("/robot_description", 20 * MS, 0) in rows
     assert [s for topic, _, s in rows if topic == "/joint_states"] == list(range(50))
     assert rec.journaled == 150 and rec.received == 2
@@ -115,8 +123,11 @@ class FakeNode:
         self.publishers = [self._publisher(t) for t in ("/joint_command", "/wbc/diagnostics")]
 
     def _publisher(self, topic: str) -> SimpleNamespace:
-        return SimpleNamespace(topic_name=topic, get_subscription_count=lambda: 0,
-                               publish=lambda msg: self.sent.append((topic, msg)))
+        return SimpleNamespace(
+            topic_name=topic,
+            get_subscription_count=lambda: 0,
+            publish=lambda msg: self.sent.append((topic, msg)),
+        )
 
     def has_parameter(self, name: str) -> bool:
         return name in self.params
@@ -139,7 +150,8 @@ def test_a_node_publishes_over_dds_and_journals_its_journal_topics(tmp_path: pat
     journal.close()
     assert node.sent == [("/joint_command", stamped), ("/wbc/diagnostics", stamped)]
     assert [(m.topic, m.log_time, m.data) for m in read_journal(path)] == [
-        ("/joint_command", 7 * MS, stamped)]
+        ("/joint_command", 7 * MS, stamped)
+    ]
     assert common.unmatched_publishers(node, 1) == ["/wbc/diagnostics"]  # the journaled: not
 
 

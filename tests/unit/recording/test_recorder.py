@@ -78,7 +78,8 @@ def test_stamps_are_sim_time_header_or_clock(tmp_path: pathlib.Path) -> None:
 
 
 def test_unstamped_before_the_first_clock_takes_its_time_and_none_at_all_is_zero(
-        tmp_path: pathlib.Path) -> None:
+    tmp_path: pathlib.Path,
+) -> None:
     """DDS orders no two topics: a /cmd_vel may arrive while its tick's /clock is in repair."""
     from walkman_locomotion.recording import recorder as recorder_module
 
@@ -101,7 +102,10 @@ def test_unstamped_before_the_first_clock_takes_its_time_and_none_at_all_is_zero
     rec.append(c_desc, bytes(serialize_message(String(data="<robot/>"))))
     rec.close()
     assert log_times(tmp_path / "late_clock.mcap") == {
-        "/robot_description": [10 * NS, 10 * NS], "/joint_states": [10 * NS], "/clock": [10 * NS]}
+        "/robot_description": [10 * NS, 10 * NS],
+        "/joint_states": [10 * NS],
+        "/clock": [10 * NS],
+    }
 
     rec = McapRecorder(tmp_path / "no_clock.mcap")  # a graph without /clock: released at 0
     c_desc = rec.add_channel("/robot_description", "std_msgs/msg/String")

@@ -21,9 +21,9 @@ from walkman_msgs.msg import EstimatedState, WbcDiagnostics
 
 import walkman_description as wd
 from walkman_locomotion.recording.recorder import McapRecorder
+from walkman_locomotion.recording.run_reader import RunRecording
 from walkman_locomotion.scenario.criteria import METRICS
 from walkman_locomotion.scenario.loader import parse_scenario
-from walkman_locomotion.recording.run_reader import RunRecording
 
 VARIANT = "lower_body"
 RATE = 100  # [Hz]
@@ -83,8 +83,12 @@ def run(tmp_path_factory: pytest.TempPathFactory) -> RunRecording:
         diag = WbcDiagnostics()
         diag.com_position = est.com_position
         diag.com_desired = est.com_position
-        for topic, m in (("/joint_states", js), ("/ground_truth/odom", gt),
-                         ("/estimated_state", est), ("/wbc/diagnostics", diag)):
+        for topic, m in (
+            ("/joint_states", js),
+            ("/ground_truth/odom", gt),
+            ("/estimated_state", est),
+            ("/wbc/diagnostics", diag),
+        ):
             m.header.stamp.sec, m.header.stamp.nanosec = stamp
             rec.append(channels[topic], bytes(serialize_message(m)))
     rec.close()

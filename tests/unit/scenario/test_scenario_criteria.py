@@ -11,12 +11,12 @@ from nav_msgs.msg import Odometry
 from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
 
-from walkman_locomotion.recording.recorder import McapRecorder
 from walkman_locomotion.orchestrator.summary import build_summary, write_summary
+from walkman_locomotion.recording.recorder import McapRecorder
+from walkman_locomotion.recording.run_reader import RunRecording
 from walkman_locomotion.scenario import criteria
 from walkman_locomotion.scenario.criteria import METRICS, MetricError, arg_problems
 from walkman_locomotion.scenario.loader import parse_scenario
-from walkman_locomotion.recording.run_reader import RunRecording
 
 NS = 1_000_000_000
 RATE = 1000  # [Hz]
@@ -132,9 +132,17 @@ def test_summary_json(run_dir: pathlib.Path) -> None:
     assert summary["criteria"][2]["min"] == 1.0  # boolean metric: implied bound
     assert summary["passed"] is False
     # with the bridge's SIMSTATS (the loop alone, start-up and exit left out): from them
-    (run_dir / "run_info.json").write_text(json.dumps({
-        "status": "ok", "wall_duration": 9.0, "sim_wall_duration": 8.0,
-        "loop_sim_duration": 2.0, "loop_wall_duration": 1.6}))
+    (run_dir / "run_info.json").write_text(
+        json.dumps(
+            {
+                "status": "ok",
+                "wall_duration": 9.0,
+                "sim_wall_duration": 8.0,
+                "loop_sim_duration": 2.0,
+                "loop_wall_duration": 1.6,
+            }
+        )
+    )
     assert write_summary(run_dir, s)["real_time_factor"] == pytest.approx(1.25)
 
 
@@ -178,7 +186,8 @@ def test_log_count_finds_a_node_sharing_its_process_by_its_logger_name(tmp_path)
     (logs / "mpc_planner.log").write_text(
         "[WARN] [footstep_planner]: cmd_vel rejected: cmd_vel.vx = nan\n"
         "[WARN] [mpc_planner]: cmd_vel rejected: cmd_vel.vx = nan\n"
-        "[INFO] [footstep_planner]: active plan: 4 steps\n")
+        "[INFO] [footstep_planner]: active plan: 4 steps\n"
+    )
     run = SimpleNamespace(path=tmp_path / "run.mcap")
     assert log_count(run, None, node="footstep_planner", pattern="rejected") == 1.0
     assert log_count(run, None, node="mpc_planner", pattern="rejected") == 2.0  # its own file

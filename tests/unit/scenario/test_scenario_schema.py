@@ -19,7 +19,7 @@ from walkman_locomotion.scenario import (
     load_scenario,
 )
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
+ROOT = next(p for p in pathlib.Path(__file__).resolve().parents if (p / "pyproject.toml").exists())
 SCENARIOS = sorted((ROOT / "scenarios").glob("*.yaml"))
 
 VALID = """\

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import pathlib
-
 import numpy as np
 import pytest
 import yaml
@@ -12,10 +10,10 @@ from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState
 
 from walkman_locomotion.recording.recorder import McapRecorder
+from walkman_locomotion.recording.run_reader import RunRecording
 from walkman_locomotion.scenario import criteria
 from walkman_locomotion.scenario.criteria import MetricError
 from walkman_locomotion.scenario.loader import parse_scenario
-from walkman_locomotion.recording.run_reader import RunRecording
 
 NS = 1_000_000_000
 RATE = 100  # [Hz]
@@ -40,8 +38,9 @@ def run(tmp_path_factory: pytest.TempPathFactory) -> RunRecording:
     path = tmp_path_factory.mktemp("stance") / "run.mcap"
     rec = McapRecorder(path)
     js_channel = rec.add_channel("/joint_states", "sensor_msgs/msg/JointState")
-    ft_channels = [rec.add_channel(t, "geometry_msgs/msg/WrenchStamped")
-                   for t in ("/l_foot_ft", "/r_foot_ft")]
+    ft_channels = [
+        rec.add_channel(t, "geometry_msgs/msg/WrenchStamped") for t in ("/l_foot_ft", "/r_foot_ft")
+    ]
     for k in range(3 * RATE):
         t = k / RATE
         js = JointState()

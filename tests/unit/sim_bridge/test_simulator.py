@@ -67,8 +67,9 @@ def _cop_in_sole(
 
 @pytest.mark.parametrize("foot_size", [wd.DEFAULT_FOOT_SIZE, wd.NARROW_FOOT_SIZE])
 @pytest.mark.parametrize("variant", wd.VARIANTS)
-def test_reset_stands_on_both_soles_and_ft_carries_the_weight(variant: str, foot_size: tuple
-                                                              ) -> None:
+def test_reset_stands_on_both_soles_and_ft_carries_the_weight(
+    variant: str, foot_size: tuple
+) -> None:
     sim = MujocoSimulator(SimConfig(variant=variant, foot_size=foot_size))
     r = sim.reset()
     assert r.t == 0.0 and sim.time == 0.0

@@ -41,6 +41,8 @@ def test_the_orchestrator_reads_the_loop_durations(tmp_path) -> None:
 
     log = tmp_path / "sim_bridge.log"
     assert loop_durations(log) == {}  # no log (a bridge that failed to start)
-    log.write_text("PROGRESS sim_time=1.000 rtf=0.9\nSIMSTATS sim_s=5.0000 wall_s=4.0000 rtf=1.250\n"
-                   "TICKSTATS node=sim_bridge median_us=1 p99_us=2 n=3\n")
+    log.write_text(
+        "PROGRESS sim_time=1.000 rtf=0.9\nSIMSTATS sim_s=5.0000 wall_s=4.0000 rtf=1.250\n"
+        "TICKSTATS node=sim_bridge median_us=1 p99_us=2 n=3\n"
+    )
     assert loop_durations(log) == {"loop_sim_duration": 5.0, "loop_wall_duration": 4.0}

@@ -13,7 +13,14 @@ from pathlib import Path
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "contract" / "driver"))
+sys.path.insert(
+    0,
+    str(
+        next(p for p in Path(__file__).resolve().parents if p.name == "tests")
+        / "contract"
+        / "driver"
+    ),
+)
 from driver_harness import DriverProcess  # noqa: E402
 
 BUSY = "import time\nt = time.monotonic()\nwhile time.monotonic() - t < 3.0: pass"
@@ -41,8 +48,9 @@ def test_a_busy_driver_uses_a_core(tmp_path: Path, wrapped: bool) -> None:
 
 
 def test_an_idle_driver_uses_none(tmp_path: Path) -> None:
-    process = DriverProcess("python -c 'import time; time.sleep(3)'", dict(os.environ),
-                            tmp_path / "idle.log")
+    process = DriverProcess(
+        "python -c 'import time; time.sleep(3)'", dict(os.environ), tmp_path / "idle.log"
+    )
     try:
         assert cores_used(process) < 0.1
     finally:

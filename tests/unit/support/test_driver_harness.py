@@ -16,7 +16,14 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "contract" / "driver"))
+sys.path.insert(
+    0,
+    str(
+        next(p for p in Path(__file__).resolve().parents if p.name == "tests")
+        / "contract"
+        / "driver"
+    ),
+)
 from driver_harness import Probe, driver_pace  # noqa: E402
 
 RATE = 1000.0
@@ -24,8 +31,9 @@ RATE = 1000.0
 
 def stamped(t: float) -> SimpleNamespace:
     ns = round(t * 1e9)
-    return SimpleNamespace(header=SimpleNamespace(stamp=SimpleNamespace(sec=ns // 10**9,
-                                                                        nanosec=ns % 10**9)))
+    return SimpleNamespace(
+        header=SimpleNamespace(stamp=SimpleNamespace(sec=ns // 10**9, nanosec=ns % 10**9))
+    )
 
 
 def window(rtf: float, seconds: float = 2.0, t0: float = 50.0) -> tuple[np.ndarray, np.ndarray]:

@@ -14,7 +14,7 @@ from walkman_locomotion.orchestrator import cli
 from walkman_locomotion.orchestrator import run as run_module
 from walkman_locomotion.tools.report import report as report_module
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = next(p for p in Path(__file__).resolve().parents if (p / "pyproject.toml").exists())
 
 
 @pytest.fixture
@@ -26,15 +26,22 @@ def stub_run(monkeypatch: pytest.MonkeyPatch) -> list[dict]:
         calls.append({"scenario": scenario.name, "out": out, **kwargs})
         out.mkdir(parents=True, exist_ok=True)
         (out / "run.mcap").write_bytes(b"")
-        return {"scenario": scenario.name, "passed": True, "status": "ok",
-                "fell": {"value": False, "rule": "pelvis_height", "args": {}}, "criteria": []}
+        return {
+            "scenario": scenario.name,
+            "passed": True,
+            "status": "ok",
+            "fell": {"value": False, "rule": "pelvis_height", "args": {}},
+            "criteria": [],
+        }
 
     monkeypatch.setattr(run_module, "run_scenario", fake_run_scenario)
     return calls
 
 
 def test_a_failing_report_is_reported_and_keeps_the_verdict(
-    stub_run: list[dict], monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture,
+    stub_run: list[dict],
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture,
     tmp_path: Path,
 ) -> None:
     def broken(run_dir, snapshots=True, **kwargs):  # noqa: ANN001, ANN003, ANN202
@@ -53,7 +60,9 @@ def test_a_failing_report_is_reported_and_keeps_the_verdict(
 
 
 def test_the_report_is_written_unless_no_report(
-    stub_run: list[dict], monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture,
+    stub_run: list[dict],
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture,
     tmp_path: Path,
 ) -> None:
     written: list[tuple[Path, bool]] = []

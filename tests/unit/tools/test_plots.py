@@ -16,7 +16,7 @@ from walkman_locomotion.tools.report import plots, report
 from walkman_locomotion.tools.report.figures import footholds
 from walkman_locomotion.tools.report.series import load_run
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = next(p for p in Path(__file__).resolve().parents if (p / "pyproject.toml").exists())
 SHARE = Path(sys.prefix) / "share"
 LOCAL_MSGS = ROOT / "walkman_msgs_py" / "walkman_msgs" / "msg"
 PRIMITIVES = {

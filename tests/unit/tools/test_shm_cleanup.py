@@ -37,16 +37,34 @@ def test_removes_unlocked_and_keeps_held_and_young(tmp_path: Path) -> None:
         removed = remove_zombie_segments(tmp_path, min_age=0.5)
     finally:
         os.close(fd)
-    assert sorted(removed) == sorted([
-        "fastrtps_port7000", "sem.fastrtps_port7000_mutex", "fastrtps_port7000_el",
-        "fastrtps_0123abcd", "fastrtps_0123abcd_el", "sem.fastrtps_port7005_mutex",
-        "fastrtps_port7007"])
-    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([
-        "fastrtps_port7411", "fastrtps_port7411_el", "sem.fastrtps_port7411_mutex",
-        "fastrtps_feedbeef", "fastrtps_feedbeef_el", "unrelated_el"])
+    assert sorted(removed) == sorted(
+        [
+            "fastrtps_port7000",
+            "sem.fastrtps_port7000_mutex",
+            "fastrtps_port7000_el",
+            "fastrtps_0123abcd",
+            "fastrtps_0123abcd_el",
+            "sem.fastrtps_port7005_mutex",
+            "fastrtps_port7007",
+        ]
+    )
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        [
+            "fastrtps_port7411",
+            "fastrtps_port7411_el",
+            "sem.fastrtps_port7411_mutex",
+            "fastrtps_feedbeef",
+            "fastrtps_feedbeef_el",
+            "unrelated_el",
+        ]
+    )
     assert remove_zombie_segments(tmp_path, min_age=0.0) == [
-        "fastrtps_feedbeef", "fastrtps_feedbeef_el", "fastrtps_port7411",
-        "sem.fastrtps_port7411_mutex", "fastrtps_port7411_el"]  # the lock released
+        "fastrtps_feedbeef",
+        "fastrtps_feedbeef_el",
+        "fastrtps_port7411",
+        "sem.fastrtps_port7411_mutex",
+        "fastrtps_port7411_el",
+    ]  # the lock released
 
 
 def test_walkman_shm_clean_prints_what_it_removed(tmp_path: Path, capsys) -> None:  # noqa: ANN001

@@ -17,8 +17,13 @@ from walkman_locomotion.estimation.config import EstimatorConfig
 from walkman_locomotion.exceptions import ConfigError
 
 
-def _one_per_name(label: str, names: tuple[str, ...], values: tuple[float, ...], kind: str,
-                  ok: Callable[[float], bool]) -> None:
+def _one_per_name(
+    label: str,
+    names: tuple[str, ...],
+    values: tuple[float, ...],
+    kind: str,
+    ok: Callable[[float], bool],
+) -> None:
     """Reject `values` unless there is one `ok` value per name (`label`: the names' field)."""
     if len(names) != len(values) or not all(ok(v) for v in values):
         raise ConfigError(f"{label}={names}, values {values}: expected as many {kind} as names")
@@ -152,8 +157,13 @@ class WbcQpConfig:
         ):
             _positive(name, getattr(self, name))
         _positive("w_regularization", self.w_regularization, strict=True)
-        _one_per_name("torque_weight_joints", self.torque_weight_joints, self.torque_weights,
-                      "weights >= 0", lambda w: math.isfinite(w) and w >= 0.0)
+        _one_per_name(
+            "torque_weight_joints",
+            self.torque_weight_joints,
+            self.torque_weights,
+            "weights >= 0",
+            lambda w: math.isfinite(w) and w >= 0.0,
+        )
         _positive("eps_abs", self.eps_abs, strict=True)
         if self.max_iterations < 1 or self.max_inner_iterations < 1:
             raise ConfigError(
@@ -230,12 +240,18 @@ class WbcConfig:
         _positive("sway_frequency", self.sway_frequency)
         _positive("sway_ramp", self.sway_ramp)
         if not 0.0 <= self.reference_extrapolation <= 0.1:
-            raise ConfigError(f"reference_extrapolation={self.reference_extrapolation}: "
-                              "expected in [0, 0.1] s")
+            raise ConfigError(
+                f"reference_extrapolation={self.reference_extrapolation}: expected in [0, 0.1] s"
+            )
         if not 0.0 <= self.actuation_delay <= 0.01:
             raise ConfigError(f"actuation_delay={self.actuation_delay}: expected in [0, 0.01] s")
-        _one_per_name("posture_joints", self.posture_joints, self.posture_angles,
-                      "finite angles", math.isfinite)
+        _one_per_name(
+            "posture_joints",
+            self.posture_joints,
+            self.posture_angles,
+            "finite angles",
+            math.isfinite,
+        )
         if len(self.sway_amplitude) != 3 or not all(math.isfinite(a) for a in self.sway_amplitude):
             raise ConfigError(
                 f"sway_amplitude={self.sway_amplitude}: expected three finite numbers [m]"

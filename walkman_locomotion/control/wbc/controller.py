@@ -28,17 +28,17 @@ import pinocchio as pin
 
 import walkman_description as wd
 from walkman_locomotion.control.wbc.actuation_delay import carried_state
+from walkman_locomotion.control.wbc.config import WbcConfig
 from walkman_locomotion.control.wbc.contact_geometry import cop_world, zmp_of_world_wrenches
 from walkman_locomotion.control.wbc.early_touchdown import EarlyTouchdown
 from walkman_locomotion.control.wbc.joint_command import JointCommandIntegrator
 from walkman_locomotion.control.wbc.native import kernel as native_kernel
 from walkman_locomotion.control.wbc.native.estimator import NativeBaseStateEstimator
 from walkman_locomotion.control.wbc.native.qp import NativeWbcQP
+from walkman_locomotion.control.wbc.qp import WbcQP, WbcSolution
 from walkman_locomotion.control.wbc.reference_extrapolation import advanced
 from walkman_locomotion.control.wbc.stance import StanceHold
 from walkman_locomotion.control.wbc.tasks import WbcTargets, with_joints
-from walkman_locomotion.control.wbc.config import WbcConfig
-from walkman_locomotion.control.wbc.qp import WbcQP, WbcSolution
 from walkman_locomotion.estimation.base_state import (
     BaseState,
     BaseStateEstimator,
@@ -128,8 +128,12 @@ class WholeBodyController:
         left, right = (np.array([(r[0] + r[1]) / 2, (r[2] + r[3]) / 2, 0.0]) for r in rects)
         self._centers_local = (left, right)
         self._q_posture = with_joints(
-            robot.joint_names, np.array([posture.get(n, 0.0) for n in robot.joint_names]),
-            config.posture_joints, config.posture_angles, "posture_joints")
+            robot.joint_names,
+            np.array([posture.get(n, 0.0) for n in robot.joint_names]),
+            config.posture_joints,
+            config.posture_angles,
+            "posture_joints",
+        )
         self._failures = 0
         self._last_estimate: EstimatedStateRecord | None = None
         self._last_reference: LocomotionReferenceRecord | None = None
@@ -139,8 +143,9 @@ class WholeBodyController:
 
     # -- targets ----------------------------------------------------------------------------------
 
-    def _targets(self, reference: LocomotionReferenceRecord,
-                 R_base: np.ndarray | None = None) -> WbcTargets:
+    def _targets(
+        self, reference: LocomotionReferenceRecord, R_base: np.ndarray | None = None
+    ) -> WbcTargets:
         """The QP's targets of `reference` (`R_base`: its pelvis orientation, if known)."""
         return WbcTargets(
             reference.p_com,
@@ -290,7 +295,8 @@ class WholeBodyController:
         self, readings: SensorReadings, status: int, message: str, state: BaseState | None = None
     ) -> JointCommandRecord:
         """A safe command (never NaN); diagnostics saying why for `report` (logged at most once
-        a second)."""
+        a second).
+        """
         t = readings.t
         self._failure_log.failed(t, f"wbc: {message}")
         joints: tuple[np.ndarray, np.ndarray] | None = None

@@ -52,7 +52,12 @@ class JointCommandIntegrator:
         self._q_ref, self._v_ref = np.array(q, dtype=float), np.array(v, dtype=float)
 
     def command(
-        self, t: float, q: np.ndarray, v: np.ndarray, a: np.ndarray, tau: np.ndarray,
+        self,
+        t: float,
+        q: np.ndarray,
+        v: np.ndarray,
+        a: np.ndarray,
+        tau: np.ndarray,
         integrated: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
     ) -> JointCommandRecord:
         """One tick's command.

@@ -43,6 +43,7 @@ import numpy as np
 import pinocchio as pin
 import proxsuite
 
+from walkman_locomotion.control.wbc.config import WbcQpConfig
 from walkman_locomotion.control.wbc.contact_geometry import WRENCH_ROWS, contact_wrench_rows
 from walkman_locomotion.control.wbc.equality_elimination import EqualityElimination
 from walkman_locomotion.control.wbc.tasks import (
@@ -58,7 +59,6 @@ from walkman_locomotion.control.wbc.tasks import (
     per_joint,
     with_joints,
 )
-from walkman_locomotion.control.wbc.config import WbcQpConfig
 from walkman_locomotion.exceptions import InfeasibleQP
 from walkman_locomotion.model.robot_model import LOCAL, RobotModel
 from walkman_locomotion.proxsuite_restart import EQUALITY_CONSTRAINED, solve_from_scratch
@@ -155,11 +155,21 @@ class WbcQP:
         weights = per_joint(names, c.w_posture, c.w_upper_body, c.w_shoulders, *groups)
         kp = per_joint(names, c.posture_kp, c.upper_body_kp, c.posture_kp, *groups)
         kd = per_joint(names, c.posture_kd, c.upper_body_kd, c.posture_kd, *groups)
-        w_torque = with_joints(names, np.full(len(names), c.w_torque), c.torque_weight_joints,
-                               c.torque_weights, "torque_weight_joints")
+        w_torque = with_joints(
+            names,
+            np.full(len(names), c.w_torque),
+            c.torque_weight_joints,
+            c.torque_weights,
+            "torque_weight_joints",
+        )
         tasks: tuple[Task, ...] = (
             CentroidalMomentumTask(
-                c.com_kp, c.com_kd, c.angular_momentum_kd, c.w_com, c.w_com_z, c.w_angular_momentum,
+                c.com_kp,
+                c.com_kd,
+                c.angular_momentum_kd,
+                c.w_com,
+                c.w_com_z,
+                c.w_angular_momentum,
                 c.w_com if c.w_com_y < 0.0 else c.w_com_y,
             ),
             OrientationTask(base_id, c.base_kp, c.base_kd, c.w_base, on_base=on_base),

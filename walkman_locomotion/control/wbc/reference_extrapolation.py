@@ -27,12 +27,14 @@ def _rotated(quat_xyzw: list[float], x: float, y: float, z: float) -> np.ndarray
         return np.array(quat_xyzw)
     s, w = math.sin(angle / 2.0) / angle, math.cos(angle / 2.0)
     x, y, z = x * s, y * s, z * s
-    return np.array([
-        w * qx + x * qw + y * qz - z * qy,
-        w * qy - x * qz + y * qw + z * qx,
-        w * qz + x * qy - y * qx + z * qw,
-        w * qw - x * qx - y * qy - z * qz,
-    ])
+    return np.array(
+        [
+            w * qx + x * qw + y * qz - z * qy,
+            w * qy - x * qz + y * qw + z * qx,
+            w * qz + x * qy - y * qx + z * qw,
+            w * qw - x * qx - y * qy - z * qz,
+        ]
+    )
 
 
 def _foot_advanced(foot: FootTarget, dt: float) -> FootTarget:
@@ -43,14 +45,18 @@ def _foot_advanced(foot: FootTarget, dt: float) -> FootTarget:
     half = 0.5 * dt * dt
     step = [vi * dt + ai * half for vi, ai in zip(v, a, strict=True)]  # linear, angular
     p = foot.pose.position.tolist()
-    pose = Pose(np.array([p[0] + step[0], p[1] + step[1], p[2] + step[2]]),
-                _rotated(foot.pose.quat.tolist(), *step[3:]))
-    return FootTarget(pose, np.array([vi + ai * dt for vi, ai in zip(v, a, strict=True)]),
-                      foot.acceleration)
+    pose = Pose(
+        np.array([p[0] + step[0], p[1] + step[1], p[2] + step[2]]),
+        _rotated(foot.pose.quat.tolist(), *step[3:]),
+    )
+    return FootTarget(
+        pose, np.array([vi + ai * dt for vi, ai in zip(v, a, strict=True)]), foot.acceleration
+    )
 
 
-def advanced(reference: LocomotionReferenceRecord, t: float,
-             horizon: float) -> LocomotionReferenceRecord:
+def advanced(
+    reference: LocomotionReferenceRecord, t: float, horizon: float
+) -> LocomotionReferenceRecord:
     """`reference` at time t (at most `horizon` s past its stamp; none before it).
 
     Second order on the CoM and the feet (accelerations held); the ZMP and pelvis orientation
@@ -67,6 +73,14 @@ def advanced(reference: LocomotionReferenceRecord, t: float,
     v, a = reference.v_com, reference.a_com
     left, right = reference.feet
     return LocomotionReferenceRecord(
-        reference.t + dt, reference.p_com + (v * dt + a * (0.5 * dt * dt)), v + a * dt, a,
-        reference.p_zmp, reference.quat_base, (_foot_advanced(left, dt), _foot_advanced(right, dt)),
-        contact, change_in, upcoming)
+        reference.t + dt,
+        reference.p_com + (v * dt + a * (0.5 * dt * dt)),
+        v + a * dt,
+        a,
+        reference.p_zmp,
+        reference.quat_base,
+        (_foot_advanced(left, dt), _foot_advanced(right, dt)),
+        contact,
+        change_in,
+        upcoming,
+    )

@@ -215,12 +215,15 @@ class FootstepSequencer:
         return self._activate(kept + steps, t)
 
     def update(
-        self, t: float, soles: tuple[FootPose, FootPose],
+        self,
+        t: float,
+        soles: tuple[FootPose, FootPose],
         contact: tuple[bool, bool] | None = None,
     ) -> SequencerUpdate:
         """Advance the timeline to t [s] with the measured (left, right) soles (odom) and contact
         (F/T; a due touch-down waits for it with `footsteps.late_touchdown_speed`, the MPC
-        planner's rule, and then happens at t)."""
+        planner's rule, and then happens at t).
+        """
         if self.stance is None:
             self.t0, self.stance = t, soles
         statuses: list[FootstepStatusRecord] = []
@@ -351,6 +354,7 @@ def decision_instant(t: float, previous: float, period: float) -> bool:
     """
     if period <= 0.0:
         return True
+
     def instants(x: float) -> int:  # how many lie in (-inf, x]; 1e-9: 0.15 / 0.1 < 1.5 in floats
         return math.floor(x / period - 0.5 + 1e-9)
 

@@ -83,7 +83,8 @@ class FootstepConfig:
 
     def waits_for_contact(self, due: float, t: float, in_contact: bool | None) -> bool:
         """Whether a touch-down due at `due` [s] still waits at t >= due: its sole is measured
-        out of contact (None: not measured) and the longest wait has not passed."""
+        out of contact (None: not measured) and the longest wait has not passed.
+        """
         return in_contact is False and t < due + self.late_touchdown_wait
 
     def __post_init__(self) -> None:

@@ -66,8 +66,12 @@ def hip_to_model(u_h: float, z_h: float, du_h: float, dz_h: float) -> tuple[floa
     return theta, float(rate), length
 
 
-def touchdown_rate(theta_minus: ca.SX | float, theta_plus: ca.SX | float, rate_minus: ca.SX | float,
-                   length_ratio: ca.SX | float = 1.0) -> ca.SX | float:
+def touchdown_rate(
+    theta_minus: ca.SX | float,
+    theta_plus: ca.SX | float,
+    rate_minus: ca.SX | float,
+    length_ratio: ca.SX | float = 1.0,
+) -> ca.SX | float:
     """Eq. (4.7): the new support leg's rate after touch-down, θ̇⁺ = θ̇⁻ cos(θ⁺ − θ⁻).
 
     The hip velocity component along the new support leg is lost in the impact; the normal component
@@ -102,8 +106,9 @@ def _rk4(f: ca.Function, x: ca.SX, t: ca.SX, c: ca.SX, h: ca.SX) -> ca.SX:
     return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
 
 
-def build_rollouts(name: str, dynamics: ca.Function, reference: ca.Function,
-                   n_steps: int) -> tuple[ca.Function, ca.Function]:
+def build_rollouts(
+    name: str, dynamics: ca.Function, reference: ca.Function, n_steps: int
+) -> tuple[ca.Function, ca.Function]:
     """RK4 over one step of duration T with a fixed number of substeps (h = T / n_steps).
 
     The whole rollout is one SX graph (the dynamics inlined), evaluated by casadi's virtual machine
@@ -143,8 +148,9 @@ def build_interval(name: str, dynamics: ca.Function, n_substeps: int) -> ca.Func
     return ca.Function(f"{name}_interval", [x0, c, t0, H], [x], ["x0", "c", "t0", "H"], ["x_end"])
 
 
-def planar_jacobian_terms(s: ca.SX, ds: ca.SX, bodies: list[tuple[float, ca.SX, float, int]],
-                          gravity: float) -> tuple[ca.SX, ca.SX]:
+def planar_jacobian_terms(
+    s: ca.SX, ds: ca.SX, bodies: list[tuple[float, ca.SX, float, int]], gravity: float
+) -> tuple[ca.SX, ca.SX]:
     """Mass matrix and bias of a planar chain in absolute coordinates s (Lagrange via Jacobians).
 
     M_s = Σ m Jᵀ J + I e_a e_aᵀ and h_s = Σ m Jᵀ (J̇ ṡ + g e_z) for bodies whose CoM p(s) and whose
@@ -171,8 +177,9 @@ def planar_jacobian_terms(s: ca.SX, ds: ca.SX, bodies: list[tuple[float, ca.SX, 
     return M, h
 
 
-def potential_and_kinetic(s: ca.SX, ds: ca.SX, bodies: list[tuple[float, ca.SX, float, int]],
-                          gravity: float) -> ca.SX:
+def potential_and_kinetic(
+    s: ca.SX, ds: ca.SX, bodies: list[tuple[float, ca.SX, float, int]], gravity: float
+) -> ca.SX:
     """Mechanical energy Σ ½ m |ṗ|² + ½ I ṡ_a² + m g z of the bodies of `planar_jacobian_terms`."""
     energy = ca.SX(0.0)
     for mass, p, inertia, a in bodies:
@@ -193,8 +200,9 @@ def rotate(angle: ca.SX, offset: tuple[ca.SX | float, ca.SX | float]) -> ca.SX:
     return ca.vertcat(du * c + dz * s, -du * s + dz * c)
 
 
-def lipm_sagittal_rate(step_length: float, step_time: float, height: float,
-                       gravity: float = GRAVITY) -> float:
+def lipm_sagittal_rate(
+    step_length: float, step_time: float, height: float, gravity: float = GRAVITY
+) -> float:
     """Desired θ̇ at the end of a step of a periodic LIP gait with steps of `step_length`.
 
     Symmetric step from -s/2 to s/2 in T: ẋ_end = (s/2) ω coth(ωT/2), ω = √(g/h); θ̇ = ẋ cos θ / ℓ at
@@ -209,8 +217,9 @@ def lipm_sagittal_rate(step_length: float, step_time: float, height: float,
     return float(velocity * np.cos(theta) / np.hypot(height, 0.5 * step_length))
 
 
-def lipm_lateral_rate(step_width: float, step_time: float, height: float,
-                      gravity: float = GRAVITY) -> float:
+def lipm_lateral_rate(
+    step_width: float, step_time: float, height: float, gravity: float = GRAVITY
+) -> float:
     """Desired θ̇ at the end of a lateral step of a periodic LIP gait, feet `step_width` apart.
 
     The body leaves the feet midpoint towards the stance foot, turns and is back at the midpoint at

@@ -65,15 +65,18 @@ class LateralModelConfig:
         """Reject non-physical values."""
         for name in ("leg_length", "body_mass", "step_time", "dt", "gravity"):
             if not getattr(self, name) > 0.0:
-                raise ConfigError(f"LateralModelConfig.{name} must be > 0, got "
-                                  f"{getattr(self, name)}")
+                raise ConfigError(
+                    f"LateralModelConfig.{name} must be > 0, got {getattr(self, name)}"
+                )
         for name in ("leg_mass", "leg_inertia", "body_inertia", "hip_width"):
             if getattr(self, name) < 0.0:
-                raise ConfigError(f"LateralModelConfig.{name} must be >= 0, got "
-                                  f"{getattr(self, name)}")
+                raise ConfigError(
+                    f"LateralModelConfig.{name} must be >= 0, got {getattr(self, name)}"
+                )
         if not 0.0 <= self.leg_com <= self.leg_length:
-            raise ConfigError(f"leg_com must lie on the leg [0, {self.leg_length}] m, got "
-                              f"{self.leg_com}")
+            raise ConfigError(
+                f"leg_com must lie on the leg [0, {self.leg_length}] m, got {self.leg_com}"
+            )
         if len(self.body_com) != 2:
             raise ConfigError(f"body_com must be (towards midline, up), got {self.body_com}")
         if self.dt > self.step_time:
@@ -90,12 +93,26 @@ class LateralModelConfig:
         return self.leg_mass + self.body_mass
 
     @classmethod
-    def two_link(cls, leg_length: float = 1.0, body_mass: float = 60.0, step_time: float = 0.5,
-                 dt: float = 0.002) -> LateralModelConfig:
+    def two_link(
+        cls,
+        leg_length: float = 1.0,
+        body_mass: float = 60.0,
+        step_time: float = 0.5,
+        dt: float = 0.002,
+    ) -> LateralModelConfig:
         """Fig. 4-2's model: massless 1 m link, 60 kg point body at the hip, g = 9.81."""
-        return cls(leg_length=leg_length, leg_mass=0.0, leg_com=0.0, leg_inertia=0.0,
-                   body_mass=body_mass, body_com=(0.0, 0.0), body_inertia=0.0, hip_width=0.0,
-                   step_time=step_time, dt=dt)
+        return cls(
+            leg_length=leg_length,
+            leg_mass=0.0,
+            leg_com=0.0,
+            leg_inertia=0.0,
+            body_mass=body_mass,
+            body_com=(0.0, 0.0),
+            body_inertia=0.0,
+            hip_width=0.0,
+            step_time=step_time,
+            dt=dt,
+        )
 
 
 class LateralModel:
@@ -134,12 +151,18 @@ class LateralModel:
         M_s, h_s = planar_jacobian_terms(s, ds, bodies, cfg.gravity)
         M_q, h_q = ca.mtimes([A.T, M_s, A]), ca.mtimes(A.T, h_s)  # eq. (4.3) in joint space
         upright = ca.vertcat(theta, 0.0, dtheta, 0.0)  # ψ = ψ̇ = 0
-        m11, m12, h1 = ca.vertsplit(ca.substitute(ca.vertcat(M_q[0, 0], M_q[0, 1], h_q[0]),
-                                                  ca.vertcat(s, ds), upright))
+        m11, m12, h1 = ca.vertsplit(
+            ca.substitute(ca.vertcat(M_q[0, 0], M_q[0, 1], h_q[0]), ca.vertcat(s, ds), upright)
+        )
         tau1, ddpsi = 0.0, 0.0
         ddtheta = (tau1 - m12 * ddpsi - h1) / (m11 - m12)  # eq. (4.5)
-        inertia_terms = ca.Function("lateral_inertia_terms", [theta, dtheta, sigma], [m11, m12, h1],
-                                    ["theta", "dtheta", "sigma"], ["m11", "m12", "h1"])
+        inertia_terms = ca.Function(
+            "lateral_inertia_terms",
+            [theta, dtheta, sigma],
+            [m11, m12, h1],
+            ["theta", "dtheta", "sigma"],
+            ["m11", "m12", "h1"],
+        )
         x, t, c = ca.SX.sym("x", 2), ca.SX.sym("t"), ca.SX.sym("c")
         f = ca.Function("f", [theta, dtheta, sigma], [ddtheta])
         dx = ca.cse(ca.vertcat(x[1], f(x[0], x[1], c)))
@@ -157,8 +180,9 @@ class LateralModel:
         self.touchdown, self.placement = self._switch_functions(cfg)
 
     @staticmethod
-    def _bodies(cfg: LateralModelConfig, s: ca.SX,
-                sigma: ca.SX) -> list[tuple[float, ca.SX, float, int]]:
+    def _bodies(
+        cfg: LateralModelConfig, s: ca.SX, sigma: ca.SX
+    ) -> list[tuple[float, ca.SX, float, int]]:
         theta, psi = s[0], s[1]
         hip = cfg.leg_length * unit(theta)
         offset = (sigma * cfg.body_com[0], cfg.body_com[1])
@@ -176,11 +200,17 @@ class LateralModel:
         """
         x, theta_plus, p = ca.SX.sym("x", 2), ca.SX.sym("theta_plus"), ca.SX.sym("p")
         x_plus = ca.vertcat(theta_plus, touchdown_rate(x[0], theta_plus, x[1]))
-        touchdown = ca.Function("lateral_touchdown", [x, theta_plus, p], [x_plus, -p],
-                                ["x", "theta_plus", "p"], ["x_plus", "p_plus"])
+        touchdown = ca.Function(
+            "lateral_touchdown",
+            [x, theta_plus, p],
+            [x_plus, -p],
+            ["x", "theta_plus", "p"],
+            ["x_plus", "p_plus"],
+        )
         length = cfg.leg_length
         u_hip = length * ca.sin(x[0]) + p * cfg.hip_width  # the new support leg's hip
         du = u_hip - length * ca.cos(x[0]) * ca.tan(theta_plus)
-        placement = ca.Function("lateral_placement", [x, theta_plus, p], [du],
-                                ["x", "theta_plus", "p"], ["du"])
+        placement = ca.Function(
+            "lateral_placement", [x, theta_plus, p], [du], ["x", "theta_plus", "p"], ["du"]
+        )
         return touchdown, placement

@@ -80,20 +80,34 @@ class SagittalModelConfig:
         positive = ("leg_length", "support_length", "torso_mass", "step_time", "dt", "gravity")
         for name in positive:
             if not getattr(self, name) > 0.0:
-                raise ConfigError(f"SagittalModelConfig.{name} must be > 0, got "
-                                  f"{getattr(self, name)}")
-        non_negative = ("thigh_mass", "shank_mass", "torso_inertia", "thigh_inertia",
-                        "shank_inertia", "leg_stiffness", "leg_damping", "torso_kp", "torso_kd",
-                        "swing_kp", "swing_kd")
+                raise ConfigError(
+                    f"SagittalModelConfig.{name} must be > 0, got {getattr(self, name)}"
+                )
+        non_negative = (
+            "thigh_mass",
+            "shank_mass",
+            "torso_inertia",
+            "thigh_inertia",
+            "shank_inertia",
+            "leg_stiffness",
+            "leg_damping",
+            "torso_kp",
+            "torso_kd",
+            "swing_kp",
+            "swing_kd",
+        )
         for name in non_negative:
             if getattr(self, name) < 0.0:
-                raise ConfigError(f"SagittalModelConfig.{name} must be >= 0, got "
-                                  f"{getattr(self, name)}")
+                raise ConfigError(
+                    f"SagittalModelConfig.{name} must be >= 0, got {getattr(self, name)}"
+                )
         if len(self.torso_com) != 2:
             raise ConfigError(f"torso_com must be (forward, up), got {self.torso_com}")
         if not all(0.0 <= c <= self.leg_length for c in (self.shank_com, self.thigh_com)):
-            raise ConfigError(f"leg CoMs must lie on the leg [0, {self.leg_length}] m, got "
-                              f"shank {self.shank_com}, thigh {self.thigh_com}")
+            raise ConfigError(
+                f"leg CoMs must lie on the leg [0, {self.leg_length}] m, got "
+                f"shank {self.shank_com}, thigh {self.thigh_com}"
+            )
         if self.dt > self.step_time:
             raise ConfigError(f"dt {self.dt} s must not exceed step_time {self.step_time} s")
 
@@ -116,8 +130,12 @@ class SagittalModelConfig:
         if mass == 0.0:
             return 0.0, 0.5 * self.leg_length, 0.0
         com = (m_t * d_t + m_s * d_s) / mass
-        inertia = (self.thigh_inertia + self.shank_inertia
-                   + m_t * (d_t - com) ** 2 + m_s * (d_s - com) ** 2)
+        inertia = (
+            self.thigh_inertia
+            + self.shank_inertia
+            + m_t * (d_t - com) ** 2
+            + m_s * (d_s - com) ** 2
+        )
         return mass, com, inertia
 
     @classmethod
@@ -131,11 +149,25 @@ class SagittalModelConfig:
         shank_mass = shin + sole
         shank_com = shin * half / shank_mass
         shank_inertia = 0.020 + 0.001 + shin * (half - shank_com) ** 2 + sole * shank_com**2
-        return cls(leg_length=0.5, support_length=0.5, torso_mass=19.8, torso_com=(0.0, 0.2),
-                   torso_inertia=0.3, thigh_mass=2.8, thigh_com=half, thigh_inertia=0.02,
-                   shank_mass=shank_mass, shank_com=shank_com, shank_inertia=shank_inertia,
-                   leg_stiffness=11000.0, leg_damping=800.0, torso_kp=500.0, torso_kd=20.0,
-                   swing_kp=500.0, swing_kd=20.0)
+        return cls(
+            leg_length=0.5,
+            support_length=0.5,
+            torso_mass=19.8,
+            torso_com=(0.0, 0.2),
+            torso_inertia=0.3,
+            thigh_mass=2.8,
+            thigh_com=half,
+            thigh_inertia=0.02,
+            shank_mass=shank_mass,
+            shank_com=shank_com,
+            shank_inertia=shank_inertia,
+            leg_stiffness=11000.0,
+            leg_damping=800.0,
+            torso_kp=500.0,
+            torso_kd=20.0,
+            swing_kp=500.0,
+            swing_kd=20.0,
+        )
 
 
 class SagittalModel:
@@ -178,18 +210,27 @@ class SagittalModel:
         M_star, h_star = ca.mtimes(M_q, A_inv), ca.mtimes(A.T, h_s)
         tau = self._joint_torques(cfg, x, t, c)
         dds = ca.solve(M_star, tau - h_star)
-        dynamics = ca.Function("sagittal_dynamics", [x, t, c], [ca.cse(ca.vertcat(ds, dds))],
-                               ["x", "t", "c"], ["dx"])
-        mass_matrix = ca.Function("sagittal_mass_matrix", [x], [M_q, M_star], ["x"],
-                                  ["M", "M_star"])
+        dynamics = ca.Function(
+            "sagittal_dynamics", [x, t, c], [ca.cse(ca.vertcat(ds, dds))], ["x", "t", "c"], ["dx"]
+        )
+        mass_matrix = ca.Function(
+            "sagittal_mass_matrix", [x], [M_q, M_star], ["x"], ["M", "M_star"]
+        )
 
         x0, p, T = ca.SX.sym("x0", 8), ca.SX.sym("p"), ca.SX.sym("T")
         cubic = cubic_to_rest(x0[3], x0[7], p, T)
         reference = ca.Function("sagittal_reference", [x0, p, T], [cubic], ["x0", "p", "T"], ["c"])
         rollout, rollout_end = build_rollouts("sagittal", dynamics, reference, cfg.n_steps)
-        energy = ca.Function("sagittal_energy", [x], [
-            potential_and_kinetic(s, ds, self._bodies(cfg, s), cfg.gravity)
-            + 0.5 * cfg.leg_stiffness * (cfg.support_length - s[1]) ** 2], ["x"], ["E"])
+        energy = ca.Function(
+            "sagittal_energy",
+            [x],
+            [
+                potential_and_kinetic(s, ds, self._bodies(cfg, s), cfg.gravity)
+                + 0.5 * cfg.leg_stiffness * (cfg.support_length - s[1]) ** 2
+            ],
+            ["x"],
+            ["E"],
+        )
         self.config, self.nx, self.n_steps = cfg, 8, cfg.n_steps
         self.dynamics, self.reference = dynamics, reference
         self.mass_matrix, self.energy = mass_matrix, energy
@@ -232,9 +273,15 @@ class SagittalModel:
         # The old support leg swings from where it is, at its rate; the next target: the same angle
         # again (steady gait), until the step after is planned.
         x_plus = ca.vertcat(theta_plus, length_plus, psi, theta, dtheta_plus, 0.0, dpsi, dtheta)
-        touchdown = ca.Function("sagittal_touchdown", [x, theta_plus, p], [x_plus, theta_plus],
-                                ["x", "theta_plus", "p"], ["x_plus", "p_plus"])
+        touchdown = ca.Function(
+            "sagittal_touchdown",
+            [x, theta_plus, p],
+            [x_plus, theta_plus],
+            ["x", "theta_plus", "p"],
+            ["x_plus", "p_plus"],
+        )
         du = length * ca.sin(theta) - z_hip * ca.tan(theta_plus)
-        placement = ca.Function("sagittal_placement", [x, theta_plus, p], [du],
-                                ["x", "theta_plus", "p"], ["du"])
+        placement = ca.Function(
+            "sagittal_placement", [x, theta_plus, p], [du], ["x", "theta_plus", "p"], ["du"]
+        )
         return touchdown, placement

@@ -56,8 +56,9 @@ class SearchConfig:
         if self.max_angle >= 0.5 * np.pi:
             raise ConfigError(f"max_angle must be < pi/2 rad, got {self.max_angle}")
         if self.method not in (SECANT, MULTIPLE_SHOOTING):
-            raise ConfigError(f"method must be {SECANT!r} or {MULTIPLE_SHOOTING!r}, got "
-                              f"{self.method!r}")
+            raise ConfigError(
+                f"method must be {SECANT!r} or {MULTIPLE_SHOOTING!r}, got {self.method!r}"
+            )
         if self.regularization < 0.0:
             raise ConfigError(f"regularization must be >= 0, got {self.regularization}")
 
@@ -95,8 +96,14 @@ class SecantResult:
     converged: bool
 
 
-def secant_search(residual: Callable[[float], float], theta0: float, theta1: float,
-                  max_iterations: int, tolerance: float, max_angle: float) -> SecantResult:
+def secant_search(
+    residual: Callable[[float], float],
+    theta0: float,
+    theta1: float,
+    max_iterations: int,
+    tolerance: float,
+    max_angle: float,
+) -> SecantResult:
     """Algorithm 1, lines 2-15: secant iterations on r(θ⁺) from θ⁺(0), θ⁺(1).
 
     r(n-1) is kept from the previous iteration (the pseudo code recomputes it); an update is clipped
@@ -155,8 +162,9 @@ class MultipleShooting:
         """Build the NLP of `model` once (ConfigError if K does not divide it or no ipopt)."""
         K = config.shooting_intervals
         if model.n_steps % K:
-            raise ConfigError(f"shooting_intervals {K} must divide the model's {model.n_steps} "
-                              f"RK4 steps")
+            raise ConfigError(
+                f"shooting_intervals {K} must divide the model's {model.n_steps} RK4 steps"
+            )
         if "ipopt" not in _nlp_plugins():
             raise ConfigError("this casadi build has no ipopt: use method='secant'")
         nx = model.nx
@@ -165,8 +173,10 @@ class MultipleShooting:
         # the interval; quasi-Newton Hessian (one decision variable really matters).
         theta = ca.MX.sym("theta_plus")
         nodes = ca.MX.sym("X", nx, K)
-        x_end, p, T, des, guess = (ca.MX.sym(n, k) for n, k in
-                                   (("x_end", nx), ("p", 1), ("T", 1), ("des", 1), ("guess", 1)))
+        x_end, p, T, des, guess = (
+            ca.MX.sym(n, k)
+            for n, k in (("x_end", nx), ("p", 1), ("T", 1), ("des", 1), ("guess", 1))
+        )
         x0, p_next = model.touchdown(x_end, theta, p)
         c = model.reference(x0, p_next, T)
         H = T / K
@@ -174,18 +184,36 @@ class MultipleShooting:
         for i in range(K):
             gaps.append(interval(previous, c, i * H, H) - nodes[:, i])
             previous = nodes[:, i]
-        objective = (0.5 * (nodes[nx // 2, K - 1] - des) ** 2
-                     + 0.5 * config.regularization * (theta - guess) ** 2)
-        nlp: dict[str, Any] = {"x": ca.vertcat(theta, ca.vec(nodes)), "f": objective,
-                               "p": ca.vertcat(x_end, p, T, des, guess), "g": ca.vertcat(*gaps)}
-        options: dict[str, Any] = {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
-                                   "ipopt.tol": 1e-10, "ipopt.max_iter": 100,
-                                   "ipopt.hessian_approximation": "limited-memory"}
+        objective = (
+            0.5 * (nodes[nx // 2, K - 1] - des) ** 2
+            + 0.5 * config.regularization * (theta - guess) ** 2
+        )
+        nlp: dict[str, Any] = {
+            "x": ca.vertcat(theta, ca.vec(nodes)),
+            "f": objective,
+            "p": ca.vertcat(x_end, p, T, des, guess),
+            "g": ca.vertcat(*gaps),
+        }
+        options: dict[str, Any] = {
+            "print_time": False,
+            "ipopt.print_level": 0,
+            "ipopt.sb": "yes",
+            "ipopt.tol": 1e-10,
+            "ipopt.max_iter": 100,
+            "ipopt.hessian_approximation": "limited-memory",
+        }
         self.solver = ca.nlpsol("forward_model_shooting", "ipopt", nlp, options)
         self.intervals, self._nx, self._max_angle = K, nx, config.max_angle
 
-    def solve(self, model: PlanarModel, x_end: np.ndarray, p: float, T: float, rate_desired: float,
-              guess: float) -> tuple[float, int, bool]:
+    def solve(
+        self,
+        model: PlanarModel,
+        x_end: np.ndarray,
+        p: float,
+        T: float,
+        rate_desired: float,
+        guess: float,
+    ) -> tuple[float, int, bool]:
         """θ⁺ [rad], ipopt iterations and its success flag; nodes initialised by one rollout."""
         x0, p_next = model.touchdown(x_end, guess, p)
         X = np.array(model.rollout(x0, p_next, T))
@@ -270,8 +298,15 @@ class ForwardModelPlanner:
         shooting = MultipleShooting(model, config) if config.method == MULTIPLE_SHOOTING else None
         self.config, self.model, self.shooting = config, model, shooting
 
-    def plan(self, x: np.ndarray, p: float, t: float, t_remaining: float, t_next: float,
-             rate_desired: float) -> PlanarPlan:
+    def plan(
+        self,
+        x: np.ndarray,
+        p: float,
+        t: float,
+        t_remaining: float,
+        t_next: float,
+        rate_desired: float,
+    ) -> PlanarPlan:
         """Where to put the next foot so that the next step ends at `rate_desired`.
 
         Args:
@@ -295,8 +330,10 @@ class ForwardModelPlanner:
         if x.shape != (model.nx,) or not np.all(np.isfinite(x)):
             raise ContractError(f"model state must be finite ({model.nx},), got {x}")
         if not (t_remaining > 0.0 and t_next > 0.0 and np.isfinite(rate_desired)):
-            raise ContractError(f"need t_remaining > 0, t_next > 0, finite rate, got "
-                                f"{t_remaining}, {t_next}, {rate_desired}")
+            raise ContractError(
+                f"need t_remaining > 0, t_next > 0, finite rate, got "
+                f"{t_remaining}, {t_next}, {rate_desired}"
+            )
         nq = model.nx // 2
         X = np.array(model.rollout(x, p, t_remaining))  # Algorithm 1, line 1
         x_end = X[:, -1]
@@ -310,26 +347,41 @@ class ForwardModelPlanner:
         direction = 1.0 if x_end[nq] >= 0.0 else -1.0
         guess = -direction * cfg.secant_step  # lands towards the motion (θ⁺ < 0 moving to +u)
         if self.shooting is None:
-            result = secant_search(residual, 0.0, guess, cfg.max_iterations, cfg.tolerance,
-                                   cfg.max_angle)
+            result = secant_search(
+                residual, 0.0, guess, cfg.max_iterations, cfg.tolerance, cfg.max_angle
+            )
             theta_plus, r = result.theta, result.residual
             iterations, simulations = result.iterations, result.evaluations
         else:
-            theta_plus, iterations, ok = self.shooting.solve(model, x_end, p, t_next, rate_desired,
-                                                             guess)
+            theta_plus, iterations, ok = self.shooting.solve(
+                model, x_end, p, t_next, rate_desired, guess
+            )
             r, simulations = residual(theta_plus), 2
             if not ok:
-                LOGGER.debug("ipopt did not report success (theta+ %.4f, residual %.4f)",
-                             theta_plus, r)
+                LOGGER.debug(
+                    "ipopt did not report success (theta+ %.4f, residual %.4f)", theta_plus, r
+                )
         x_plus, _ = model.touchdown(x_end, theta_plus, p)
         times = t + np.linspace(0.0, t_remaining, X.shape[1])
         return PlanarPlan(
-            t=t, t_touchdown=t + t_remaining, touchdown_angle=theta_plus,
-            placement=float(model.placement(x_end, theta_plus, p)), theta_end=float(x_end[0]),
-            rate_end=float(x_end[nq]), rate_plus=float(x_plus[nq]), rate_next_end=r + rate_desired,
-            rate_desired=rate_desired, iterations=iterations, simulations=simulations + 1,
-            converged=bool(abs(r) < cfg.tolerance), solve_time=time.perf_counter() - start,
-            method=cfg.method, times=times, theta=X[0].copy(), rate=X[nq].copy())
+            t=t,
+            t_touchdown=t + t_remaining,
+            touchdown_angle=theta_plus,
+            placement=float(model.placement(x_end, theta_plus, p)),
+            theta_end=float(x_end[0]),
+            rate_end=float(x_end[nq]),
+            rate_plus=float(x_plus[nq]),
+            rate_next_end=r + rate_desired,
+            rate_desired=rate_desired,
+            iterations=iterations,
+            simulations=simulations + 1,
+            converged=bool(abs(r) < cfg.tolerance),
+            solve_time=time.perf_counter() - start,
+            method=cfg.method,
+            times=times,
+            theta=X[0].copy(),
+            rate=X[nq].copy(),
+        )
 
 
 class ReplanTrigger:

@@ -68,8 +68,9 @@ class ForwardModelConfig:
         """Reject inconsistent values."""
         for name in ("hip_drop", "adjust_threshold", "min_time_to_touchdown"):
             if not getattr(self, name) > 0.0:
-                raise ConfigError(f"ForwardModelConfig.{name} must be > 0, got "
-                                  f"{getattr(self, name)}")
+                raise ConfigError(
+                    f"ForwardModelConfig.{name} must be > 0, got {getattr(self, name)}"
+                )
         if self.hip_half_width < 0.0:
             raise ConfigError(f"hip_half_width must be >= 0, got {self.hip_half_width}")
 
@@ -135,21 +136,24 @@ def _rot_z(yaw: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-def step_windows(plan: FootstepPlanRecord, t_start: float,
-                 defaults: FootstepConfig) -> list[tuple[float, float, float]]:
+def step_windows(
+    plan: FootstepPlanRecord, t_start: float, defaults: FootstepConfig
+) -> list[tuple[float, float, float]]:
     """(start, lift-off, touch-down) [s] of each step; zero durations take the footstep defaults."""
     windows, t = [], t_start
     for i, step in enumerate(plan.steps):
-        transfer = step.transfer_duration or (defaults.first_transfer_duration if i == 0
-                                              else defaults.transfer_duration)
+        transfer = step.transfer_duration or (
+            defaults.first_transfer_duration if i == 0 else defaults.transfer_duration
+        )
         swing = step.swing_duration or defaults.swing_duration
         windows.append((t, t + transfer, t + transfer + swing))
         t += transfer + swing
     return windows
 
 
-def upcoming_step(plan: FootstepPlanRecord, t_start: float, t: float, swing_side: int,
-                  defaults: FootstepConfig) -> UpcomingStep | None:
+def upcoming_step(
+    plan: FootstepPlanRecord, t_start: float, t: float, swing_side: int, defaults: FootstepConfig
+) -> UpcomingStep | None:
     """The plan step of `swing_side` swinging at t (else its next one not yet touched down)."""
     windows = step_windows(plan, t_start, defaults)
     candidates = [i for i, s in enumerate(plan.steps) if s.side == swing_side and windows[i][2] > t]
@@ -179,10 +183,13 @@ class ForwardModelReplanner:
     _published: tuple[tuple[int, int], np.ndarray] | None  # ((stance, index), p_odom) last moved to
     _swing_memory: tuple[float, int, float] | None  # (t, step index, θ_sw) for θ̇_sw
 
-    def __init__(self, config: ForwardModelConfig | None = None,
-                 sagittal: ForwardModelPlanner | None = None,
-                 lateral: ForwardModelPlanner | None = None,
-                 footstep_defaults: FootstepConfig | None = None) -> None:
+    def __init__(
+        self,
+        config: ForwardModelConfig | None = None,
+        sagittal: ForwardModelPlanner | None = None,
+        lateral: ForwardModelPlanner | None = None,
+        footstep_defaults: FootstepConfig | None = None,
+    ) -> None:
         """Build both planners from the config (or take them, e.g. shared between tests).
 
         Args:
@@ -199,8 +206,9 @@ class ForwardModelReplanner:
         self._triggers = (ReplanTrigger(cfg.sagittal_search), ReplanTrigger(cfg.lateral_search))
         self._last, self._swing_memory, self._published = None, None, None
 
-    def model_states(self, estimate: EstimatedStateRecord, stance_side: int,
-                     swing_index: int = -1) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    def model_states(
+        self, estimate: EstimatedStateRecord, stance_side: int, swing_index: int = -1
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
         """Both planar states from the estimate, eq. (4.6), in the stance sole's yaw frame.
 
         Args:
@@ -241,8 +249,13 @@ class ForwardModelReplanner:
         theta_lat, rate_lat, _ = hip_to_model(d[1], d[2], dv[1], dv[2])
         return x_sag, np.array([theta_lat, rate_lat]), np.asarray(sole.position, dtype=float), yaw
 
-    def step(self, estimate: EstimatedStateRecord, plan: FootstepPlanRecord, t_plan: float,
-             t: float | None = None) -> ForwardModelPlacement | None:
+    def step(
+        self,
+        estimate: EstimatedStateRecord,
+        plan: FootstepPlanRecord,
+        t_plan: float,
+        t: float | None = None,
+    ) -> ForwardModelPlacement | None:
         """Re-plan the next touchdown if an event says so.
 
         Args:
@@ -268,35 +281,58 @@ class ForwardModelReplanner:
         last = self._last
         if last is not None and (last.step_index, last.stance_side) != (step.index, stance):
             last = None  # a new step: plan it afresh
-        reason = "step" if last is None else (
-            self._triggers[0].reason(last.sagittal, t, x_sag[0], x_sag[4])
-            or self._triggers[1].reason(last.lateral, t, x_lat[0], x_lat[1]))
+        reason = (
+            "step"
+            if last is None
+            else (
+                self._triggers[0].reason(last.sagittal, t, x_sag[0], x_sag[4])
+                or self._triggers[1].reason(last.lateral, t, x_lat[0], x_lat[1])
+            )
+        )
         if not reason:
             return None
-        result = self._plan(estimate, plan, step, stance, x_sag, x_lat, p_sole, yaw, reason, t,
-                            last)
+        result = self._plan(
+            estimate, plan, step, stance, x_sag, x_lat, p_sole, yaw, reason, t, last
+        )
         self._last = result
         return result
 
-    def _plan(self, estimate: EstimatedStateRecord, plan: FootstepPlanRecord, step: UpcomingStep,
-              stance: int, x_sag: np.ndarray, x_lat: np.ndarray, p_sole: np.ndarray, yaw: float,
-              reason: str, t: float, last: ForwardModelPlacement | None) -> ForwardModelPlacement:
+    def _plan(
+        self,
+        estimate: EstimatedStateRecord,
+        plan: FootstepPlanRecord,
+        step: UpcomingStep,
+        stance: int,
+        x_sag: np.ndarray,
+        x_lat: np.ndarray,
+        p_sole: np.ndarray,
+        yaw: float,
+        reason: str,
+        t: float,
+        last: ForwardModelPlacement | None,
+    ) -> ForwardModelPlacement:
         cfg, start = self.config, time.perf_counter()
         Rz = _rot_z(yaw)
         target = plan.steps[step.index]
         p_nominal = np.asarray(target.pose.position, dtype=float)
         d_nominal = Rz.T @ (p_nominal - p_sole)
         # The step after: its offset from this touchdown (the stance foot stays if none) sets θ̇_des.
-        after = (np.asarray(plan.steps[step.index + 1].pose.position, dtype=float)
-                 if step.index + 1 < len(plan.steps) else p_sole)
+        after = (
+            np.asarray(plan.steps[step.index + 1].pose.position, dtype=float)
+            if step.index + 1 < len(plan.steps)
+            else p_sole
+        )
         d_after = _rot_z(_yaw(target.pose.quat)).T @ (after - p_nominal)
         t_next = step.next_duration or cfg.sagittal.step_time
         t_remaining = step.t_touchdown - t
         sag_cfg, lat_cfg = cfg.sagittal, cfg.lateral
         rate_sag = lipm_sagittal_rate(d_after[0], t_next, sag_cfg.support_length, sag_cfg.gravity)
         rate_lat = lipm_lateral_rate(d_after[1], t_next, lat_cfg.leg_length, lat_cfg.gravity)
-        swing_target = (last.sagittal.touchdown_angle if last is not None
-                        else -float(np.arctan2(0.5 * d_nominal[0], cfg.sagittal.support_length)))
+        swing_target = (
+            last.sagittal.touchdown_angle
+            if last is not None
+            else -float(np.arctan2(0.5 * d_nominal[0], cfg.sagittal.support_length))
+        )
         sigma = 1.0 if stance == RIGHT else -1.0  # the midline is towards +y of the right hip
         sag = self.sagittal.plan(x_sag, swing_target, t, t_remaining, t_next, rate_sag)
         lat = self.lateral.plan(x_lat, sigma, t, t_remaining, t_next, rate_lat)
@@ -310,13 +346,22 @@ class ForwardModelReplanner:
         adjusted = None
         if np.linalg.norm(p_odom[:2] - reference[:2]) > cfg.adjust_threshold:
             moved = replace(target, pose=Pose(p_odom, np.asarray(target.pose.quat, dtype=float)))
-            steps = (moved, *plan.steps[step.index + 1:])
+            steps = (moved, *plan.steps[step.index + 1 :])
             adjusted = FootstepPlanRecord(step.t_start, plan.frame_id, steps)
             self._published = (key, p_odom)
         return ForwardModelPlacement(
-            t=t, reason=reason, stance_side=stance, step_index=step.index, p_stance_next=p_stance,
-            p_odom_next=p_odom, p_odom_nominal=p_nominal, sagittal=sag, lateral=lat,
-            solve_time=time.perf_counter() - start, adjusted_plan=adjusted)
+            t=t,
+            reason=reason,
+            stance_side=stance,
+            step_index=step.index,
+            p_stance_next=p_stance,
+            p_odom_next=p_odom,
+            p_odom_nominal=p_nominal,
+            sagittal=sag,
+            lateral=lat,
+            solve_time=time.perf_counter() - start,
+            adjusted_plan=adjusted,
+        )
 
 
 __all__ = [

@@ -26,9 +26,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from walkman_locomotion.exceptions import ConfigError
-from walkman_locomotion.planning.lipm.model import prediction_matrices
 from walkman_locomotion.planning.footsteps.contact_schedule import ContactSchedule, Support
 from walkman_locomotion.planning.footsteps.velocity import FootstepConfig, lateral_bounds
+from walkman_locomotion.planning.lipm.model import prediction_matrices
 from walkman_locomotion.planning.lipm.mpc import LipmMpcConfig
 from walkman_locomotion.planning.lipm.qp import (
     INACTIVE,

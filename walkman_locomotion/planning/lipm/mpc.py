@@ -25,8 +25,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from walkman_locomotion.exceptions import ConfigError
-from walkman_locomotion.planning.lipm.model import GRAVITY, Prediction, prediction_matrices
 from walkman_locomotion.planning.footsteps.contact_schedule import ContactSchedule
+from walkman_locomotion.planning.lipm.model import GRAVITY, Prediction, prediction_matrices
 from walkman_locomotion.planning.lipm.qp import (
     INACTIVE,
     INITIAL_GUESSES,

@@ -13,8 +13,8 @@ import numpy as np
 import proxsuite
 
 from walkman_locomotion.exceptions import InfeasibleQP
-from walkman_locomotion.planning.lipm.model import Prediction, zmp_gain
 from walkman_locomotion.planning.footsteps.contact_schedule import ContactSchedule, Support
+from walkman_locomotion.planning.lipm.model import Prediction, zmp_gain
 from walkman_locomotion.planning.support_polygon import MAX_EDGES
 from walkman_locomotion.proxsuite_restart import solve_from_scratch
 

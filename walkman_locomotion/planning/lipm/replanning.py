@@ -27,9 +27,9 @@ import numpy as np
 
 from walkman_locomotion.exceptions import ConfigError, InfeasibleQP
 from walkman_locomotion.failure_log import FailureLog
-from walkman_locomotion.planning.lipm.model import integrate_jerk, knot_index
 from walkman_locomotion.planning.footsteps.contact_schedule import ContactSchedule
 from walkman_locomotion.planning.lipm.footstep_mpc import FootstepMpc
+from walkman_locomotion.planning.lipm.model import integrate_jerk, knot_index
 from walkman_locomotion.planning.lipm.mpc import HeightProfile, LipmMpc, MpcPlan
 from walkman_locomotion.planning.polynomials import evaluate, quintic
 

@@ -30,12 +30,22 @@ from walkman_locomotion.exceptions import ConfigError
 
 # (ẋ [m/s], Δẋ [m/s], x_f [m]) rows 1-6 of Table 2.2 (hopper): the fit equals (2.5) at the start.
 HOPPER_INITIAL_DATA: tuple[tuple[float, float, float], ...] = (
-    (0.0, 1.0, 0.030), (1.0, 0.0, 0.092), (0.0, 0.0, 0.0),
-    (0.0, 1.0, 0.030), (1.0, 0.0, 0.092), (0.0, 0.0, 0.0))
+    (0.0, 1.0, 0.030),
+    (1.0, 0.0, 0.092),
+    (0.0, 0.0, 0.0),
+    (0.0, 1.0, 0.030),
+    (1.0, 0.0, 0.092),
+    (0.0, 0.0, 0.0),
+)
 # (ẋ [m/s], Δẋ [m/s], θ_t [rad]) rows 1-6 of Table 2.4 (biped with soles, "chosen arbitrarily").
 BIPED_INITIAL_DATA: tuple[tuple[float, float, float], ...] = (
-    (1.0, 0.0, 0.400), (0.0, 1.0, 0.100), (0.0, 0.0, 0.0),
-    (1.0, 0.0, 0.400), (0.0, 1.0, 0.100), (0.0, 0.0, 0.0))
+    (1.0, 0.0, 0.400),
+    (0.0, 1.0, 0.100),
+    (0.0, 0.0, 0.0),
+    (1.0, 0.0, 0.400),
+    (0.0, 1.0, 0.100),
+    (0.0, 0.0, 0.0),
+)
 
 ALL = "all"  # eq. (2.4) as written: every component differs from every stored one
 ANY = "any"  # outside every stored sample's threshold box: some component differs from each
@@ -55,8 +65,9 @@ class RegressionConfig:
     def __post_init__(self) -> None:
         """Reject inconsistent values."""
         if self.queue_size < 3:
-            raise ConfigError(f"queue_size must be >= 3 (three coefficients), got "
-                              f"{self.queue_size}")
+            raise ConfigError(
+                f"queue_size must be >= 3 (three coefficients), got {self.queue_size}"
+            )
         thresholds = (self.velocity_threshold, self.placement_threshold, self.change_threshold)
         if min(thresholds) < 0.0:
             raise ConfigError(f"thresholds must be >= 0, got {thresholds}")
@@ -64,8 +75,10 @@ class RegressionConfig:
             raise ConfigError(f"filter_mode must be {ALL!r} or {ANY!r}, got {self.filter_mode!r}")
         rows = self.initial_data
         if any(len(row) != 3 for row in rows) or len(rows) > self.queue_size:
-            raise ConfigError(f"initial_data: at most {self.queue_size} rows (ẋ, Δẋ, x_f), got "
-                              f"{self.initial_data}")
+            raise ConfigError(
+                f"initial_data: at most {self.queue_size} rows (ẋ, Δẋ, x_f), got "
+                f"{self.initial_data}"
+            )
 
     @classmethod
     def biped(cls, queue_size: int = 6) -> RegressionConfig:
@@ -73,8 +86,9 @@ class RegressionConfig:
         return cls(queue_size=queue_size, placement_threshold=0.02, initial_data=BIPED_INITIAL_DATA)
 
 
-def raibert_placement(velocity: float, velocity_desired: float, stance_time: float,
-                      gain: float) -> float:
+def raibert_placement(
+    velocity: float, velocity_desired: float, stance_time: float, gain: float
+) -> float:
     """Eq. (2.2): x_f = ẋ T_s / 2 + k_x (ẋ − ẋ_d) [m] (ẋ [m/s], T_s [s], k_x [s])."""
     return 0.5 * velocity * stance_time + gain * (velocity - velocity_desired)
 
@@ -120,7 +134,8 @@ class FootPlacementRegression:
         stored = self.samples
         cfg = self.config
         far = np.abs(stored - np.array([velocity, velocity_change, placement])) > np.array(
-            [cfg.velocity_threshold, cfg.change_threshold, cfg.placement_threshold])
+            [cfg.velocity_threshold, cfg.change_threshold, cfg.placement_threshold]
+        )
         if cfg.filter_mode == ALL:
             return bool(np.all(far))
         return bool(np.all(np.any(far, axis=1)))

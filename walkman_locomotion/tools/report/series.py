@@ -148,7 +148,8 @@ def _reference(m: Any) -> dict[str, Any]:
 def _diagnostics(m: Any) -> dict[str, Any]:
     desired = {  # recordings before the desired CoP was in the message lack it
         f"cop_{side}_desired": _xyz(getattr(m, f"cop_{side}_desired"))
-        for side in ("left", "right") if hasattr(m, f"cop_{side}_desired")
+        for side in ("left", "right")
+        if hasattr(m, f"cop_{side}_desired")
     }
     return desired | {
         "status": float(m.status),

@@ -16,8 +16,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from walkman_locomotion.exceptions import ConfigError
 from walkman_locomotion.control.position import ipm
+from walkman_locomotion.exceptions import ConfigError
 
 G = 9.81
 FEET = np.linspace(0.02, 1.0, 50)  # [m] feet distance 2 r_ft

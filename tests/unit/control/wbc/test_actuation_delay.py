@@ -90,9 +90,20 @@ def test_the_controller_answers_the_state_carried_over_its_delay() -> None:
     try:
         for k in range(300):
             s = delayed.stance.targets if delayed.stance is not None else None
-            reference = None if s is None else LocomotionReferenceRecord(
-                readings.t, s.p_com, np.zeros(3), np.zeros(3), s.p_zmp,
-                np.array([0.0, 0.0, 0.0, 1.0]), s.feet, (True, True))
+            reference = (
+                None
+                if s is None
+                else LocomotionReferenceRecord(
+                    readings.t,
+                    s.p_com,
+                    np.zeros(3),
+                    np.zeros(3),
+                    s.p_zmp,
+                    np.array([0.0, 0.0, 0.0, 1.0]),
+                    s.feet,
+                    (True, True),
+                )
+            )
             plain_reference = None if reference is None else replace(reference, t=readings.t + d)
             got = delayed.command(readings, reference)
             want = plain.command(readings, plain_reference)

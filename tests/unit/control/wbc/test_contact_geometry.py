@@ -5,7 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from walkman_locomotion.control.wbc.contact_geometry import cop_world, zmp_of_world_wrenches, zmp_world
+from walkman_locomotion.control.wbc.contact_geometry import (
+    cop_world,
+    zmp_of_world_wrenches,
+    zmp_world,
+)
 
 
 def _wrench_at_cop(cop_local: np.ndarray, f: np.ndarray) -> np.ndarray:
@@ -29,7 +33,10 @@ def test_single_support_zmp_is_the_stance_cop_wherever_the_swing_foot_is() -> No
     stance = pin.SE3(pin.rpy.rpyToMatrix(0.0, 0.0, 0.3), np.array([0.3, -0.1, 0.05]))
     swing = pin.SE3(np.eye(3), np.array([0.6, 0.1, 0.15]))  # 10 cm above the stance sole
     w = _wrench_at_cop(np.array([0.04, 0.01, 0.0]), np.array([40.0, -25.0, 650.0]))
-    for soles, wrenches in (((stance, swing), (w, np.zeros(6))), ((swing, stance), (np.zeros(6), w))):
+    for soles, wrenches in (
+        ((stance, swing), (w, np.zeros(6))),
+        ((swing, stance), (np.zeros(6), w)),
+    ):
         world = tuple(np.vstack((wr[:3], wr[3:])) @ T.rotation.T for T, wr in zip(soles, wrenches))
         zmp = zmp_of_world_wrenches(world, (soles[0].translation, soles[1].translation))
         np.testing.assert_allclose(zmp, cop_world(stance, w), atol=1e-12)

@@ -9,13 +9,13 @@ import pinocchio as pin
 import pytest
 
 import walkman_description as wd
+from walkman_locomotion.control.wbc.config import WbcConfig, WbcQpConfig
+from walkman_locomotion.control.wbc.controller import WholeBodyController
 from walkman_locomotion.control.wbc.native import kernel
 from walkman_locomotion.control.wbc.native.estimator import NativeBaseStateEstimator
 from walkman_locomotion.control.wbc.native.qp import NativeWbcQP
-from walkman_locomotion.control.wbc.tasks import WbcTargets
-from walkman_locomotion.control.wbc.config import WbcConfig, WbcQpConfig
 from walkman_locomotion.control.wbc.qp import WbcQP
-from walkman_locomotion.control.wbc.controller import WholeBodyController
+from walkman_locomotion.control.wbc.tasks import WbcTargets
 from walkman_locomotion.estimation.base_state import BaseStateEstimator
 from walkman_locomotion.estimation.config import EstimatorConfig
 from walkman_locomotion.exceptions import EstimationError, InfeasibleQP
@@ -74,9 +74,13 @@ def _targets(robot: RobotModel, q: np.ndarray, contact: tuple[bool, bool], k: in
         T = robot.placement(robot.frame_id(name))  # noqa: N806
         lift = np.array([0.02 * k, 0.01, 0.05]) if not contact[i] else np.zeros(3)
         quat = pin.Quaternion(pin.rpy.rpyToMatrix(0.0, 0.1, 0.05 * k) @ T.rotation).coeffs()
-        feet.append(FootTarget(
-            Pose(T.translation + lift, quat.copy()),
-            np.array([0.1, 0.0, 0.2, 0.0, 0.1, 0.0]), np.array([0.0, 1.0, -2.0, 0.3, 0.0, 0.0])))
+        feet.append(
+            FootTarget(
+                Pose(T.translation + lift, quat.copy()),
+                np.array([0.1, 0.0, 0.2, 0.0, 0.1, 0.0]),
+                np.array([0.0, 1.0, -2.0, 0.3, 0.0, 0.0]),
+            )
+        )
     return WbcTargets(
         robot.p_com + np.array([0.01, -0.02 * k, -0.01]), np.array([0.05, 0.0, -0.02]),
         np.array([0.2, -0.1, 0.3]), pin.rpy.rpyToMatrix(0.01, 0.02, 0.1), tuple(feet),  # type: ignore[arg-type]
@@ -88,7 +92,8 @@ CASES = {
     "joint limits": WbcQpConfig(joint_limit_horizon=0.05, joint_limit_margin=0.3),
     "contact damping": WbcQpConfig(contact_damping=20.0),
     "weights": WbcQpConfig(
-        w_com_y=0.1, torque_weight_joints=("LAnkLat", "RAnkLat"), torque_weights=(1.0, 2.0)),
+        w_com_y=0.1, torque_weight_joints=("LAnkLat", "RAnkLat"), torque_weights=(1.0, 2.0)
+    ),
     "full QP": WbcQpConfig(eliminate_equalities=False),
 }
 
@@ -107,8 +112,13 @@ def test_native_qp_assembles_and_solves_what_the_python_qp_does(variant, case, l
         native.update_model(q, v)
         got = native.solve(q, v, targets)
         for key, value in python.problem.items():
-            np.testing.assert_allclose(native.problem[key], value, rtol=1e-9, atol=1e-9,
-                                       err_msg=f"{key} at tick {k}, contact {contact}")
+            np.testing.assert_allclose(
+                native.problem[key],
+                value,
+                rtol=1e-9,
+                atol=1e-9,
+                err_msg=f"{key} at tick {k}, contact {contact}",
+            )
         scale = np.abs(expected.tau).max()
         np.testing.assert_allclose(got.tau, expected.tau, atol=1e-7 * scale)
         np.testing.assert_allclose(got.wrenches, expected.wrenches, atol=1e-7 * scale)
@@ -239,7 +249,8 @@ def test_native_estimator_rejects_non_finite_input_as_the_python_one(library) ->
                          np.random.default_rng(0))  # fmt: skip
     native.step(readings)
     bad = dataclasses.replace(
-        readings, imu=dataclasses.replace(readings.imu, omega_imu=np.array([0.0, np.nan, 0.0])))
+        readings, imu=dataclasses.replace(readings.imu, omega_imu=np.array([0.0, np.nan, 0.0]))
+    )
     with pytest.raises(EstimationError, match="IMU angular velocity"):
         native.step(bad)
     native.step(readings)  # and goes on
@@ -286,7 +297,9 @@ def test_native_controller_commands_what_the_python_one_does_in_the_loop(library
 
 
 def test_without_a_compiler_the_controller_says_so_and_runs_the_python_qp(
-    monkeypatch: pytest.MonkeyPatch, tmp_path, caplog  # noqa: ANN001
+    monkeypatch: pytest.MonkeyPatch,
+    tmp_path,
+    caplog,  # noqa: ANN001
 ) -> None:
     monkeypatch.setattr(kernel, "compiler", lambda: None)
     monkeypatch.setattr(kernel, "_LIBRARY", None)

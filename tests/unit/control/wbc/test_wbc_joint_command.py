@@ -7,8 +7,8 @@ import pinocchio as pin
 import pytest
 
 import walkman_description as wd
-from walkman_locomotion.control.wbc.joint_command import JointCommandIntegrator
 from walkman_locomotion.control.wbc.config import JointCommandConfig
+from walkman_locomotion.control.wbc.joint_command import JointCommandIntegrator
 from walkman_locomotion.exceptions import ConfigError
 
 NAMES = ("a", "b", "c")

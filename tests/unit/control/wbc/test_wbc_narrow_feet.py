@@ -40,8 +40,9 @@ def stand(qp: WbcQpConfig, seconds: float = 3.5) -> tuple[float, int, float]:
 
 
 def test_high_ankle_roll_torque_weight_stands_on_narrow_feet() -> None:
-    tuned = WbcQpConfig(cop_margin=0.002, torque_weight_joints=ANKLE_ROLL,
-                        torque_weights=(1.0, 1.0))
+    tuned = WbcQpConfig(
+        cop_margin=0.002, torque_weight_joints=ANKLE_ROLL, torque_weights=(1.0, 1.0)
+    )
     drop, failed, lateral = stand(tuned)
     assert drop < 0.01 and failed == 0
     assert lateral < 0.01  # measured and desired CoP agree across the 2 cm sole

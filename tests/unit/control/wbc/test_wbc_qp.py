@@ -9,9 +9,9 @@ import pinocchio as pin
 import pytest
 
 import walkman_description as wd
-from walkman_locomotion.control.wbc.tasks import WbcTargets
 from walkman_locomotion.control.wbc.config import WbcQpConfig
 from walkman_locomotion.control.wbc.qp import WbcQP, contact_wrench_rows
+from walkman_locomotion.control.wbc.tasks import WbcTargets
 from walkman_locomotion.exceptions import InfeasibleQP
 from walkman_locomotion.model.robot_model import LOCAL, RobotModel
 from walkman_msgs_py.records import FootTarget, Pose
@@ -341,8 +341,9 @@ def test_joint_limit_rows_stop_a_knee_short_of_its_limit() -> None:
     q_ddot >= (-sqrt(2 B d) - v) / D (B braking, d distance to the margin), capped at B; every
     bound holds; a knee at rest inside its margin is held (q_ddot >= 0), not pushed back."""
     weights = dict(w_posture=1.0, posture_kp=100.0, posture_kd=20.0)
-    limited = WbcQpConfig(joint_limit_horizon=0.02, joint_limit_margin=0.05,
-                          joint_limit_braking=20.0, **weights)
+    limited = WbcQpConfig(
+        joint_limit_horizon=0.02, joint_limit_margin=0.05, joint_limit_braking=20.0, **weights
+    )
     results = {}
     for name, config in (("free", WbcQpConfig(**weights)), ("limited", limited)):
         robot, qp, q, v = _setup("lower_body", config, speed=0.0)
@@ -381,8 +382,10 @@ def test_per_joint_torque_weights_and_lateral_com_weight() -> None:
     solutions = {}
     for name, config in (
         ("default", WbcQpConfig()),
-        ("ankles", WbcQpConfig(torque_weight_joints=("LAnkLat", "RAnkLat"),
-                               torque_weights=(10.0, 10.0))),
+        (
+            "ankles",
+            WbcQpConfig(torque_weight_joints=("LAnkLat", "RAnkLat"), torque_weights=(10.0, 10.0)),
+        ),
         ("no_lateral", WbcQpConfig(w_com_y=0.0)),
     ):
         robot, qp, q, v = _setup("lower_body", config, speed=0.0)
@@ -399,8 +402,11 @@ def test_per_joint_torque_weights_and_lateral_com_weight() -> None:
         WbcQpConfig(torque_weight_joints=("LAnkLat",), torque_weights=())
     robot = RobotModel(wd.load_pinocchio("lower_body"))
     with pytest.raises(ConfigError, match="not joints"):
-        WbcQP(WbcQpConfig(torque_weight_joints=("Elbow",), torque_weights=(1.0,)), robot,
-              (wd.sole_rectangle("left"), wd.sole_rectangle("right")))
+        WbcQP(
+            WbcQpConfig(torque_weight_joints=("Elbow",), torque_weights=(1.0,)),
+            robot,
+            (wd.sole_rectangle("left"), wd.sole_rectangle("right")),
+        )
 
 
 def _solve_sequence(config: WbcQpConfig) -> tuple[WbcQP, list[np.ndarray]]:

@@ -55,7 +55,9 @@ class Walker:
     def __init__(
         self, config: FootstepSequencerConfig | None = None, landing_offset: float = 0.0
     ) -> None:
-        self.seq = FootstepSequencer(config or FootstepSequencerConfig(footsteps=FC, start_delay=0.0))
+        self.seq = FootstepSequencer(
+            config or FootstepSequencerConfig(footsteps=FC, start_delay=0.0)
+        )
         self.soles = stance()
         self.t = 0.0
         self.plans: list[FootstepPlanRecord] = []
@@ -317,8 +319,9 @@ def test_decision_instants_lie_half_a_period_off_the_grid() -> None:
     from walkman_locomotion.planning.footsteps.sequencer import decision_instant
 
     ticks = [round(k * 0.001, 9) for k in range(1, 301)]
-    due = [t for t, prev in zip(ticks[1:], ticks[:-1], strict=True)
-           if decision_instant(t, prev, 0.1)]
+    due = [
+        t for t, prev in zip(ticks[1:], ticks[:-1], strict=True) if decision_instant(t, prev, 0.1)
+    ]
     assert due == [0.05, 0.15, 0.25]  # (n + 1/2) * 0.1 s, each once
     assert all(decision_instant(t, t - 0.001, 0.0) for t in ticks)  # period 0: every tick
 

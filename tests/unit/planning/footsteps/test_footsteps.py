@@ -6,7 +6,11 @@ import numpy as np
 import pytest
 
 from walkman_locomotion.exceptions import ConfigError
-from walkman_locomotion.planning.footsteps.contact_schedule import ContactSchedule, FootPose, Support
+from walkman_locomotion.planning.footsteps.contact_schedule import (
+    ContactSchedule,
+    FootPose,
+    Support,
+)
 from walkman_locomotion.planning.footsteps.velocity import (
     Footstep,
     FootstepConfig,

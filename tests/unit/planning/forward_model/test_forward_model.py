@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from walkman_locomotion.exceptions import ConfigError
+from walkman_locomotion.planning.forward_model.sagittal import A
 from walkman_locomotion.planning.forward_model.touchdown_correction import (
     LateralModel,
     LateralModelConfig,
@@ -16,7 +17,6 @@ from walkman_locomotion.planning.forward_model.touchdown_correction import (
     hip_to_model,
     touchdown_rate,
 )
-from walkman_locomotion.planning.forward_model.sagittal import A
 
 
 @pytest.fixture(scope="module")
@@ -42,9 +42,11 @@ def _r2(x: np.ndarray, y: np.ndarray) -> float:
 
 # --- Fig. 4-2 -----------------------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("rate0", [-1.0, -0.5, 0.0, 0.5, 1.0])
-def test_fig_4_2_end_velocity_is_almost_linear_in_the_initial_angle(two_link: LateralModel,
-                                                                    rate0: float) -> None:
+def test_fig_4_2_end_velocity_is_almost_linear_in_the_initial_angle(
+    two_link: LateralModel, rate0: float
+) -> None:
     # Link 1 m, body 60 kg, g 9.81, 0.5 s: θ̇_end(θ_ini) for one initial rate.
     thetas = np.linspace(-0.3, 0.3, 13)
     ends = np.array([float(two_link.rollout_end([th, rate0], 0.0, 0.5)[1]) for th in thetas])
@@ -53,6 +55,7 @@ def test_fig_4_2_end_velocity_is_almost_linear_in_the_initial_angle(two_link: La
 
 
 # --- integration and energy ---------------------------------------------------------------------
+
 
 def test_passive_inverted_pendulum_conserves_energy(two_link: LateralModel) -> None:
     X = np.array(two_link.rollout([0.1, 0.3], 0.0, 0.4))
@@ -66,8 +69,15 @@ def test_passive_inverted_pendulum_conserves_energy(two_link: LateralModel) -> N
 
 def test_passive_four_link_model_conserves_energy() -> None:
     # Torques off, the prismatic leg a pure spring: eq. (4.1)-(4.2) conserve energy (RK4, 10 ms).
-    cfg = dataclasses.replace(SagittalModelConfig(), torso_kp=0.0, torso_kd=0.0, swing_kp=0.0,
-                              swing_kd=0.0, leg_damping=0.0, leg_gravity_compensation=False)
+    cfg = dataclasses.replace(
+        SagittalModelConfig(),
+        torso_kp=0.0,
+        torso_kd=0.0,
+        swing_kp=0.0,
+        swing_kd=0.0,
+        leg_damping=0.0,
+        leg_gravity_compensation=False,
+    )
     model = SagittalModel(cfg)
     X = np.array(model.rollout([-0.15, 0.84, 0.05, 0.2, 0.9, 0.1, -0.2, -1.0], 0.0, 0.4))
     E = np.array([float(model.energy(X[:, k])) for k in range(X.shape[1])])
@@ -79,8 +89,11 @@ def test_rk4_at_the_thesis_step_matches_a_fine_step() -> None:
     coarse = SagittalModel(SagittalModelConfig.planar_biped())
     fine = SagittalModel(dataclasses.replace(SagittalModelConfig.planar_biped(), dt=0.001))
     x0 = np.array([-0.2, 0.48, 0.0, 0.2, 1.6, 0.0, 0.0, -2.0])
-    np.testing.assert_allclose(np.array(coarse.rollout_end(x0, -0.2, 0.4)).ravel(),
-                               np.array(fine.rollout_end(x0, -0.2, 0.4)).ravel(), atol=1e-3)
+    np.testing.assert_allclose(
+        np.array(coarse.rollout_end(x0, -0.2, 0.4)).ravel(),
+        np.array(fine.rollout_end(x0, -0.2, 0.4)).ravel(),
+        atol=1e-3,
+    )
 
 
 def test_mass_matrices_of_eq_4_1_and_4_2(sagittal: SagittalModel) -> None:
@@ -102,6 +115,7 @@ def test_upright_closed_loop_holds_the_torso_and_the_leg(sagittal: SagittalModel
 
 # --- eq. (4.5) against the angular momentum about the ankle -------------------------------------
 
+
 def test_eq_4_5_is_the_angular_momentum_balance_about_the_ankle(lateral: LateralModel) -> None:
     cfg = lateral.config
     L, (c_u, c_z), m_b = cfg.leg_length, cfg.body_com, cfg.body_mass
@@ -119,6 +133,7 @@ def test_eq_4_5_is_the_angular_momentum_balance_about_the_ankle(lateral: Lateral
 
 
 # --- maps (4.6), (4.7) --------------------------------------------------------------------------
+
 
 def test_hip_to_model_inverts_the_leg_kinematics() -> None:
     cases = [(0.2, -0.7, 0.85, 0.1), (-0.3, 1.1, 1.0, 0.0), (0.0, 0.4, 0.5, -0.2)]
@@ -166,6 +181,7 @@ def test_lateral_touchdown_swaps_the_body_side(lateral: LateralModel) -> None:
 
 # --- configs ------------------------------------------------------------------------------------
 
+
 def test_configs_reject_non_physical_values() -> None:
     with pytest.raises(ConfigError, match="leg_length"):
         SagittalModelConfig(leg_length=0.0)
@@ -205,8 +221,9 @@ def _walkman_lumps() -> dict[str, tuple[float, ...]]:
         mass = sum(b[0] for b in bodies)
         com = sum(b[0] * b[1] for b in bodies) / mass
         others = [i for i in range(3) if i != axis]
-        inertia = sum(b[2][axis, axis] + b[0] * sum((b[1][i] - com[i]) ** 2 for i in others)
-                      for b in bodies)
+        inertia = sum(
+            b[2][axis, axis] + b[0] * sum((b[1][i] - com[i]) ** 2 for i in others) for b in bodies
+        )
         return mass, com, inertia
 
     hip = data.oMi[model.getJointId("RHipSag")].translation

@@ -39,27 +39,39 @@ def _plan(t0: float = 1.0, yaw: float = 0.0) -> FootstepPlanRecord:
     for i, (side, x) in enumerate([(RIGHT, 0.3), (LEFT, 0.6), (RIGHT, 0.9)]):
         y = HALF if side == LEFT else -HALF
         xy = R @ np.array([x, y])
-        steps.append(FootstepRecord(side, Pose(np.array([*xy, 0.0]), _quat_z(yaw)), 0.05, 0.6,
-                                    0.4 if i == 0 else 0.2))
+        steps.append(
+            FootstepRecord(
+                side, Pose(np.array([*xy, 0.0]), _quat_z(yaw)), 0.05, 0.6, 0.4 if i == 0 else 0.2
+            )
+        )
     return FootstepPlanRecord(t0, "odom", tuple(steps))
 
 
-def _estimate(t: float, v: tuple[float, float], contact: tuple[bool, bool] = (True, False),
-              yaw: float = 0.0,
-              base_xy: tuple[float, float] = (0.02, 0.05)) -> EstimatedStateRecord:
+def _estimate(
+    t: float,
+    v: tuple[float, float],
+    contact: tuple[bool, bool] = (True, False),
+    yaw: float = 0.0,
+    base_xy: tuple[float, float] = (0.02, 0.05),
+) -> EstimatedStateRecord:
     R = np.array([[np.cos(yaw), -np.sin(yaw), 0], [np.sin(yaw), np.cos(yaw), 0], [0, 0, 1.0]])
     base = R @ np.array([*base_xy, HIP_Z])
     v_odom = R @ np.array([*v, 0.0])
-    soles = (Pose(R @ np.array([0.0, HALF, 0.0]), _quat_z(yaw)),
-             Pose(R @ np.array([-0.1, -HALF, 0.04]), _quat_z(yaw)))
-    return EstimatedStateRecord(t, Pose(base, _quat_z(yaw)), v_odom, np.zeros(3), base, v_odom,
-                                soles, contact)
+    soles = (
+        Pose(R @ np.array([0.0, HALF, 0.0]), _quat_z(yaw)),
+        Pose(R @ np.array([-0.1, -HALF, 0.04]), _quat_z(yaw)),
+    )
+    return EstimatedStateRecord(
+        t, Pose(base, _quat_z(yaw)), v_odom, np.zeros(3), base, v_odom, soles, contact
+    )
 
 
 @pytest.fixture(scope="module")
 def planners() -> tuple[ForwardModelPlanner, ForwardModelPlanner]:
-    return (ForwardModelPlanner(CFG.sagittal_search, SagittalModel(CFG.sagittal)),
-            ForwardModelPlanner(CFG.lateral_search, LateralModel(CFG.lateral)))
+    return (
+        ForwardModelPlanner(CFG.sagittal_search, SagittalModel(CFG.sagittal)),
+        ForwardModelPlanner(CFG.lateral_search, LateralModel(CFG.lateral)),
+    )
 
 
 @pytest.fixture()
@@ -90,7 +102,8 @@ def test_upcoming_step_follows_timing_and_side() -> None:
 
 
 def test_no_replanning_in_double_support_or_near_touchdown(
-        replanner: ForwardModelReplanner) -> None:
+    replanner: ForwardModelReplanner,
+) -> None:
     plan = _plan(1.0)
     assert replanner.step(_estimate(1.6, (0.5, 0.0), (True, True)), plan, 1.0) is None
     assert replanner.step(_estimate(1.98, (0.5, 0.0)), plan, 1.0) is None  # 20 ms to touchdown
@@ -114,7 +127,8 @@ def test_first_query_plans_both_planes(replanner: ForwardModelReplanner) -> None
 
 
 def test_events_trigger_replanning_and_a_push_moves_the_touchdown(
-        replanner: ForwardModelReplanner) -> None:
+    replanner: ForwardModelReplanner,
+) -> None:
     plan = _plan(1.0)
     first = replanner.step(_estimate(1.6, (0.5, 0.0)), plan, 1.0)
     assert first is not None
@@ -129,18 +143,21 @@ def test_events_trigger_replanning_and_a_push_moves_the_touchdown(
 def test_lateral_push_moves_the_foot_outwards(replanner: ForwardModelReplanner) -> None:
     plan = _plan(1.0)
     calm = ForwardModelReplanner(CFG, replanner.sagittal, replanner.lateral).step(
-        _estimate(1.6, (0.5, 0.0)), plan, 1.0)
+        _estimate(1.6, (0.5, 0.0)), plan, 1.0
+    )
     pushed = replanner.step(_estimate(1.6, (0.5, -0.9)), plan, 1.0)  # towards the swing side
     assert calm is not None and pushed is not None
     assert pushed.p_stance_next[1] < calm.p_stance_next[1] - 0.05
 
 
 def test_results_are_invariant_to_the_heading(
-        planners: tuple[ForwardModelPlanner, ForwardModelPlanner]) -> None:
+    planners: tuple[ForwardModelPlanner, ForwardModelPlanner],
+) -> None:
     yaw = 0.7
     a = ForwardModelReplanner(CFG, *planners).step(_estimate(1.6, (0.6, 0.1)), _plan(1.0), 1.0)
-    b = ForwardModelReplanner(CFG, *planners).step(_estimate(1.6, (0.6, 0.1), yaw=yaw),
-                                                   _plan(1.0, yaw), 1.0)
+    b = ForwardModelReplanner(CFG, *planners).step(
+        _estimate(1.6, (0.6, 0.1), yaw=yaw), _plan(1.0, yaw), 1.0
+    )
     assert a is not None and b is not None
     np.testing.assert_allclose(a.p_stance_next, b.p_stance_next, atol=1e-6)
     R = np.array([[np.cos(yaw), -np.sin(yaw)], [np.sin(yaw), np.cos(yaw)]])

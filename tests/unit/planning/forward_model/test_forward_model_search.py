@@ -49,6 +49,7 @@ def lateral(lateral_model: LateralModel) -> ForwardModelPlanner:
 
 # --- secant iterations --------------------------------------------------------------------------
 
+
 def test_secant_solves_a_linear_residual_in_one_update() -> None:
     result = secant_search(lambda th: 2.0 * th - 0.3, 0.0, 0.2, 10, 1e-9, 0.6)
     assert result.converged and result.theta == pytest.approx(0.15) and result.iterations == 2
@@ -56,6 +57,7 @@ def test_secant_solves_a_linear_residual_in_one_update() -> None:
 
 def test_secant_stops_at_n_and_returns_the_last_iterate() -> None:
     calls = []
+
     def residual(th: float) -> float:
         calls.append(th)
         return float(np.tanh(th - 0.5) + 0.2 * th)
@@ -81,9 +83,11 @@ def test_thesis_parameters() -> None:
 
 # --- Algorithm 1 on the models ------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("t_remaining", [0.4, 0.25, 0.1])
-def test_sagittal_search_converges_for_nominal_states(sagittal: ForwardModelPlanner,
-                                                      t_remaining: float) -> None:
+def test_sagittal_search_converges_for_nominal_states(
+    sagittal: ForwardModelPlanner, t_remaining: float
+) -> None:
     des = lipm_sagittal_rate(0.3, 0.4, 0.866)
     x = WALKMAN_NOMINAL.copy()
     plan = sagittal.plan(x, -0.17, 0.0, t_remaining, 0.4, des)
@@ -101,8 +105,9 @@ def test_table_4_1_biped_search_converges() -> None:
 
 
 @pytest.mark.parametrize("rate", [0.1, 0.3, 0.5])
-def test_lateral_search_converges_within_5_iterations(lateral: ForwardModelPlanner,
-                                                      rate: float) -> None:
+def test_lateral_search_converges_within_5_iterations(
+    lateral: ForwardModelPlanner, rate: float
+) -> None:
     des = lipm_lateral_rate(0.36, 0.4, 0.9)
     plan = lateral.plan(np.array([0.0, rate]), -1.0, 0.0, 0.4, 0.4, des)  # left stance
     assert plan.converged and plan.iterations <= 5 and abs(plan.rate_next_end - des) < 0.02
@@ -124,8 +129,10 @@ def test_a_pushed_state_steps_further(sagittal: ForwardModelPlanner) -> None:
 def test_a_lateral_push_steps_wider(lateral: ForwardModelPlanner) -> None:
     des = lipm_lateral_rate(0.36, 0.4, 0.9)
     # left stance; pushed towards the right (-y) = towards the swing side
-    placements = [lateral.plan(np.array([0.0, 0.3 - push]), -1.0, 0.0, 0.4, 0.4, des).placement
-                  for push in (0.0, 0.2, 0.4, 0.8)]
+    placements = [
+        lateral.plan(np.array([0.0, 0.3 - push]), -1.0, 0.0, 0.4, 0.4, des).placement
+        for push in (0.0, 0.2, 0.4, 0.8)
+    ]
     assert np.all(np.diff(placements) < -0.02)
 
 
@@ -138,13 +145,18 @@ def test_planner_rejects_bad_queries(sagittal: ForwardModelPlanner) -> None:
 
 # --- multiple shooting --------------------------------------------------------------------------
 
-def test_multiple_shooting_finds_the_secant_solution(sagittal_model: SagittalModel,
-                                                     lateral_model: LateralModel,
-                                                     sagittal: ForwardModelPlanner,
-                                                     lateral: ForwardModelPlanner) -> None:
+
+def test_multiple_shooting_finds_the_secant_solution(
+    sagittal_model: SagittalModel,
+    lateral_model: LateralModel,
+    sagittal: ForwardModelPlanner,
+    lateral: ForwardModelPlanner,
+) -> None:
     des_s, des_l = lipm_sagittal_rate(0.3, 0.4, 0.866), lipm_lateral_rate(0.36, 0.4, 0.9)
-    for model, secant, x, p, des in [(sagittal_model, sagittal, WALKMAN_NOMINAL, -0.17, des_s),
-                                     (lateral_model, lateral, np.array([0.0, 0.3]), -1.0, des_l)]:
+    for model, secant, x, p, des in [
+        (sagittal_model, sagittal, WALKMAN_NOMINAL, -0.17, des_s),
+        (lateral_model, lateral, np.array([0.0, 0.3]), -1.0, des_l),
+    ]:
         config = dataclasses.replace(secant.config, method=MULTIPLE_SHOOTING)
         shooting = ForwardModelPlanner(config, model)
         a, b = secant.plan(x, p, 0.0, 0.4, 0.4, des), shooting.plan(x, p, 0.0, 0.4, 0.4, des)
@@ -160,6 +172,7 @@ def test_shooting_intervals_must_divide_the_rk4_steps(sagittal_model: SagittalMo
 
 
 # --- re-planning trigger ------------------------------------------------------------------------
+
 
 def test_replan_trigger_thresholds(lateral: ForwardModelPlanner) -> None:
     plan = lateral.plan(np.array([0.0, 0.3]), -1.0, 10.0, 0.4, 0.4, 0.4)

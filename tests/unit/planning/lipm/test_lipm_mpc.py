@@ -5,10 +5,14 @@ import pytest
 import qpsolvers
 
 from walkman_locomotion.exceptions import InfeasibleQP
-from walkman_locomotion.planning.lipm.model import GRAVITY, integrate_jerk
-from walkman_locomotion.planning.footsteps.contact_schedule import ContactSchedule, FootPose, Support
+from walkman_locomotion.planning.footsteps.contact_schedule import (
+    ContactSchedule,
+    FootPose,
+    Support,
+)
 from walkman_locomotion.planning.footsteps.velocity import FootstepConfig, FootstepGenerator
 from walkman_locomotion.planning.lipm.height_profile import StepHeightProfile
+from walkman_locomotion.planning.lipm.model import GRAVITY, integrate_jerk
 from walkman_locomotion.planning.lipm.mpc import LipmMpc, LipmMpcConfig
 from walkman_locomotion.planning.lipm.qp import knot_polygons, make_dense_qp, solve
 from walkman_locomotion.planning.support_polygon import halfplanes, polygon_violation

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from walkman_locomotion.planning.footsteps.contact_schedule import ContactSchedule, FootPose
-from walkman_locomotion.planning.lipm.footstep_mpc import FootstepMpc, FootstepMpcConfig
 from walkman_locomotion.planning.footsteps.velocity import FootstepConfig, FootstepGenerator
+from walkman_locomotion.planning.lipm.footstep_mpc import FootstepMpc, FootstepMpcConfig
 from walkman_locomotion.planning.lipm.mpc import LipmMpc, LipmMpcConfig
 from walkman_locomotion.planning.support_polygon import (
     foot_vertices,

@@ -7,13 +7,13 @@ from walkman_locomotion.exceptions import ConfigError, InfeasibleQP
 from walkman_locomotion.planning.footsteps.contact_schedule import ContactSchedule, FootPose
 from walkman_locomotion.planning.footsteps.velocity import FootstepConfig, FootstepGenerator
 from walkman_locomotion.planning.lipm.mpc import LipmMpc, LipmMpcConfig
-from walkman_locomotion.planning.polynomials import evaluate, quintic
 from walkman_locomotion.planning.lipm.replanning import (
     Replanner,
     ReplanningConfig,
     deadband_triggered,
     tanh_reshape,
 )
+from walkman_locomotion.planning.polynomials import evaluate, quintic
 from walkman_msgs_py.records import RIGHT
 
 LEFT0 = FootPose(np.array([0.0, 0.175, 0.0]), 0.0)

@@ -11,8 +11,8 @@ from dataclasses import dataclass
 import numpy as np
 import pytest
 
-from walkman_locomotion.planning.lipm.model import GRAVITY, integrate_lipm
 from walkman_locomotion.planning.footsteps.contact_schedule import FootPose
+from walkman_locomotion.planning.lipm.model import GRAVITY, integrate_lipm
 from walkman_locomotion.planning.lipm.replanning import ReplanningConfig
 from walkman_locomotion.planning.support_polygon import halfplanes, polygon_violation
 from walkman_locomotion.planning.walking_pattern import (

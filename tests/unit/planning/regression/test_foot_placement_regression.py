@@ -30,8 +30,14 @@ def lip_step(v: float, x_f: float, offset: float) -> float:
     return (offset - x_f) * OMEGA * np.sinh(OMEGA * T_S) + v * np.cosh(OMEGA * T_S)
 
 
-def hop(controller, v_desired: float, offset: float = 0.0, steps: int = 150, noise: float = 0.0,
-        seed: int = 0) -> np.ndarray:
+def hop(
+    controller,
+    v_desired: float,
+    offset: float = 0.0,
+    steps: int = 150,
+    noise: float = 0.0,
+    seed: int = 0,
+) -> np.ndarray:
     """Velocities after each step; the desired speed ramps up over RAMP steps."""
     rng = np.random.default_rng(seed)
     v, out = 0.0, []
@@ -118,6 +124,8 @@ def test_queue_of_12_converges_slower() -> None:
     for n in (6, 12):
         v = hop(FootPlacementRegression(RegressionConfig(queue_size=n)), 0.5, -0.02)
         first_forward[n] = int(np.argmax((v > 0.0) & (np.arange(v.size) > 3)))
-    print(f"first forward hop: queue 6 -> step {first_forward[6]}, "
-          f"queue 12 -> step {first_forward[12]}")
+    print(
+        f"first forward hop: queue 6 -> step {first_forward[6]}, "
+        f"queue 12 -> step {first_forward[12]}"
+    )
     assert first_forward[12] >= first_forward[6]

@@ -15,8 +15,10 @@ import ctypes
 import numpy as np
 import pinocchio as pin
 
+from walkman_locomotion.control.wbc.config import WbcQpConfig
 from walkman_locomotion.control.wbc.equality_elimination import RANK_TOLERANCE
 from walkman_locomotion.control.wbc.native.kernel import Kernel
+from walkman_locomotion.control.wbc.qp import WbcQP, WbcSolution
 from walkman_locomotion.control.wbc.tasks import (
     CentroidalMomentumTask,
     FootTask,
@@ -26,8 +28,6 @@ from walkman_locomotion.control.wbc.tasks import (
     PostureTask,
     WbcTargets,
 )
-from walkman_locomotion.control.wbc.config import WbcQpConfig
-from walkman_locomotion.control.wbc.qp import WbcQP, WbcSolution
 from walkman_locomotion.exceptions import InfeasibleQP
 from walkman_locomotion.model.robot_model import RobotModel
 
@@ -158,7 +158,8 @@ class NativeWbcQP(WbcQP):
             task_errors=out[o + nj : o + nj + 7],
             dynamics_time=dynamics_time,
             command=(out[c : c + nj], out[c + nj : c + 2 * nj], out[c + 2 * nj : c + 3 * nj])
-            if self._integrates else None,
+            if self._integrates
+            else None,
         )
 
     def _full_objective(self) -> None:

@@ -25,11 +25,18 @@ class CentroidalMomentumTask(Task):
     """
 
     def __init__(
-        self, kp: float, kd: float, kd_angular: float, w_xy: float, w_z: float, w_angular: float,
+        self,
+        kp: float,
+        kd: float,
+        kd_angular: float,
+        w_xy: float,
+        w_z: float,
+        w_angular: float,
         w_y: float | None = None,
     ) -> None:
         """Gains [1/s^2], [1/s]; weights of the horizontal (lateral: `w_y`, default `w_xy`),
-        vertical and angular rows [-]."""
+        vertical and angular rows [-].
+        """
         self.name, self.dim, self.error = "com", 6, 0.0
         self.kp, self.kd, self.kd_angular = kp, kd, kd_angular
         w_y = w_xy if w_y is None else w_y

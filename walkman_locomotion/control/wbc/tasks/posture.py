@@ -48,7 +48,10 @@ def per_joint(
 
 
 def with_joints(
-    names: tuple[str, ...], values: np.ndarray, joints: tuple[str, ...], new: tuple[float, ...],
+    names: tuple[str, ...],
+    values: np.ndarray,
+    joints: tuple[str, ...],
+    new: tuple[float, ...],
     what: str,
 ) -> np.ndarray:
     """`values` (one per name) with those of `joints` replaced by `new` (config overrides).

@@ -234,8 +234,16 @@ def support_polygon(run: RunSeries, ctx: PlotContext) -> Figure:
         ax.plot(cop[:, 0], cop[:, 1], ".", ms=1.5, color=color, alpha=0.5, label=f"CoP {side}")
         if f"cop_{side}_desired" in d.columns:  # the QP's
             cop = d[f"cop_{side}_desired"][in_contact]
-            ax.plot(cop[:, 0], cop[:, 1], "x", ms=2.0, mew=0.5, color=color, alpha=0.35,
-                    label=f"CoP {side} desired")
+            ax.plot(
+                cop[:, 0],
+                cop[:, 1],
+                "x",
+                ms=2.0,
+                mew=0.5,
+                color=color,
+                alpha=0.35,
+                label=f"CoP {side} desired",
+            )
     ax.plot(
         d["zmp_desired"][:, 0],
         d["zmp_desired"][:, 1],
