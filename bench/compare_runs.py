@@ -6,9 +6,11 @@ instance in a `git worktree`) and at HEAD, then:
 
     python bench/compare_runs.py OLD/run.mcap NEW/run.mcap [--topic /joint_states ...]
 
-Prints, per topic, the message counts, whether every payload is byte-identical and, where not,
-the first differing message and the largest difference of any numeric field over the run.
-Exit status 0 when every topic is identical.
+Prints, per topic, the message counts, whether every decoded field is identical (floats compared
+exactly: the bit-level criterion) and, where not, the first differing message and the largest
+difference of any numeric field over the run. Raw payload bytes are not compared: the CDR padding
+bytes of an rclpy serialization are uninitialised memory and differ from run to run. Exit status
+0 when every topic is identical.
 """
 
 from __future__ import annotations
@@ -52,28 +54,26 @@ def numeric(msg: object, prefix: str = "") -> dict[str, float]:
     return out
 
 
-def largest_difference(old: str, new: str, topic: str) -> tuple[float, str]:
-    """The largest absolute difference of a numeric field over the paired messages."""
+def compare(old: str, new: str, topic: str) -> bool:
+    """Print one topic's verdict; True when every decoded message is identical."""
+    count_old = count_new = 0
+    first: int | None = None
     worst, where = 0.0, ""
     for i, (a, b) in enumerate(zip(decoded(old, topic), decoded(new, topic), strict=False)):
         fa, fb = numeric(a), numeric(b)
+        if fa == fb and repr(a) == repr(b):
+            continue
+        first = i if first is None else first
         for key, value in fa.items():
             d = abs(value - fb.get(key, float("nan")))
             if not d <= worst:
                 worst, where = d, f"message {i}, {key}"
-    return worst, where
-
-
-def compare(old: str, new: str, topic: str) -> bool:
-    """Print one topic's verdict; True when every payload is identical."""
-    a, b = list(payloads(old, topic)), list(payloads(new, topic))
-    first = next((i for i, (x, y) in enumerate(zip(a, b, strict=False)) if x != y), None)
-    same = first is None and len(a) == len(b)
-    line = f"{topic}: {len(a)} / {len(b)} messages, "
-    if same:
+    count_old = sum(1 for _ in payloads(old, topic))
+    count_new = sum(1 for _ in payloads(new, topic))
+    line = f"{topic}: {count_old} / {count_new} messages, "
+    if first is None and count_old == count_new:
         print(line + "bit-identical")
         return True
-    worst, where = largest_difference(old, new, topic)
     print(line + f"first difference at message {first}, largest {worst:.3e} ({where})")
     return False
 

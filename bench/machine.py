@@ -8,7 +8,7 @@ import platform
 
 
 def machine(*packages: str) -> str:
-    """One paragraph: CPU model, logical CPUs, kernel, load average, and the given packages' versions."""
+    """One paragraph: CPU model, logical CPUs, kernel, load average, the packages' versions."""
     cpu = platform.processor() or "?"
     try:
         with open("/proc/cpuinfo") as f:

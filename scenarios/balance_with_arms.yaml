@@ -1,8 +1,8 @@
 # Thesis §5.3.2, balance with arms: the full-body WALK-MAN under the whole-body QP is pushed from
 # behind on the pelvis. Tasks: CoM (highest weight), fixed upper-body configuration with low shoulder
 # weights, pelvis upright, zero centroidal angular momentum, forces distributed by foot-CoM distance;
-# the arms swing to help (peak shoulder excursion ~0.23 rad against ~0.04 rad for the waist, elbows
-# and neck in tests/unit/test_wbc_closed_loop.py).
+# the arms swing to help, the shoulders far more than the waist, elbows and neck
+# (tests/unit/control/wbc/test_wbc_closed_loop.py).
 name: balance_with_arms
 description: full-body WALK-MAN pushed from behind (150 N x 0.2 s) balances with its arms under the whole-body QP
 robot:

@@ -1,30 +1,13 @@
-# Blind 5 cm step up and down (thesis §3.3.1: "blind 5 cm stair up and down"): the planners
-# assume flat ground (every footstep at z = 0) and track in the support-foot frame. A 5 cm
-# platform spans x = 0.60..1.00 m. WALK-MAN walks up to it (the feet side by side at x = 0.32:
-# toes 12 cm before the edge), steps up with a long, slow step (0.48 m ahead of the stance sole,
-# 1.2 s swing, 14 cm apex: the 0.32 m sole lands with its heel 4 cm past the edge), brings the
-# other foot beside it, then steps down the same way (to x = 1.20: heel 4 cm past the far edge).
-# - Up, the swing sole meets the platform before its touch-down is due: the wbc's
-#   `early_touchdown` makes it a contact when its F/T sensor loads while descending (without it
-#   the robot falls: the QP pushes the foot on towards z = 0 with no wrench allowed on it).
-# - Down, the sole finds no ground when its touch-down is due: with
-#   `footsteps.late_touchdown_speed` (both planners) it goes on down at 0.4 m/s and the
-#   touch-down waits for its contact (at most 0.25 s, 10 cm); the MPC meanwhile plans on the
-#   stance sole. Slower (0.2-0.35 m/s) it arrives too late: the CoM, swaying towards the new
-#   foot, cannot be stopped over the stance sole and the robot falls sideways.
-# - `swing_xy_fraction: 0.8`: each swing is over its foothold at 80 % and comes down vertically,
-#   so an early or late touch-down lands where planned (with the whole swing horizontal the
-#   sole lands 4 cm short going up, its heel on the edge).
-# - At each touch-down the planners re-anchor on the landed sole (measured: 5 cm up, then down),
-#   so the second foot's swing lands on the same level and the CoM height follows the support
-#   soles (eq. 3.9 profile, continued from the one in force).
-# - The wbc logs the second up-step as landing 0.25 s early (in blind_step_up: 0.03 s): it lands
-#   3 ms after its due time (8.150 s), so the MPC's generator waits for it and stretches the
-#   swing once by the longest wait (0.25 s), the contact comes 3 ms later and lands it; the wbc's
-#   "early" is against that stretched schedule (the same for the down-steps).
-# - The long single support on the platform holds because the simulator's friction is Coulomb's
-#   cone with stiff friction (MJCF `cone="elliptic" impratio="10"`, walkman_description): with
-#   MuJoCo's default soft pyramid the stance sole crept 1.0-1.2 cm at 6 % of f_z.
+# Blind 5 cm step up and down (thesis §3.3.1): as blind_step_up, on a platform spanning
+# x = 0.60..1.00 m, then down the same way (to x = 1.20: heel 4 cm past the far edge). Up, the wbc's
+# `early_touchdown` takes the early-loaded swing sole as a contact. Down, the sole finds no ground
+# when its touch-down is due: with `footsteps.late_touchdown_speed` (both planners) it goes on down
+# at 0.4 m/s and the touch-down waits for its contact (at most 0.25 s), while the MPC plans on the
+# stance sole; slower, it arrives too late to stop the CoM over the stance sole. At each touch-down
+# the planners re-anchor on the landed sole (eq. 3.9 CoM height profile continued). The long single
+# support on the platform relies on the simulator's elliptic friction cone (walkman_description's
+# MJCF). One criterion is a known miss (cop_outside_sole, at the step-down impact: README,
+# tests/scenarios/test_walking_scenarios.py KNOWN_MISSES).
 name: blind_step
 description: lower body steps blindly up and down a 5 cm platform (planners assume flat ground); no fall
 robot: {variant: lower_body}
@@ -50,13 +33,8 @@ nodes:
   sim_bridge: {}
   wbc:
     early_touchdown: true
-    # [-] the floor's mu is 1.0; [N] the stance on the platform kept loaded; [m] with the walking
-    # graph's 1 ms actuation delay the measured CoP left the sole by 1.03 mm with the 1 cm margin.
-    # It still fails cop_outside_sole, by 19 um: in the step-down's 2.5 kN touch-down (t = 10.0
-    # s) the QP puts the new foot's CoP at its front-inner bound and the sole rocks onto its toe
-    # for ~3 ms (1.02 mm out). Margins of 1.2 and 1.4 cm give the same; contact_damping 0 to 30
-    # moves it between 0.85 and 1.40 mm with no trend. The QP solved loosely (its full form at
-    # eps_abs 1e-6, before the null-space form) gave 0.89 mm; solved to convergence, 1.02.
+    # [-] the floor's mu is 1.0; [N] the stance on the platform kept loaded; [m] a CoP margin
+    # wider than the default for the walking graph's one-tick actuation delay
     qp: {friction: 0.9, min_normal_force: 100.0, cop_margin: 0.012}
   footstep_planner:
     footsteps: &footsteps {half_foot_distance: 0.181, foot_rectangle: [-0.16, 0.16, -0.07, 0.09], max_step_forward: 0.5, late_touchdown_speed: 0.4}  # [m], [m/s]

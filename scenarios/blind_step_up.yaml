@@ -1,17 +1,13 @@
-# Blind 5 cm step up (thesis §3.3.1): the planners assume flat ground (every footstep at z = 0)
-# and track in the support-foot frame. A 5 cm platform starts at x = 0.60 m. WALK-MAN walks up
-# to it (the feet side by side at x = 0.32: toes 12 cm before the edge), then steps up with a
-# long, slow step (0.48 m ahead of the stance sole, 1.2 s swing, 14 cm apex: the 0.32 m sole
-# lands with its heel 4 cm past the edge) and brings the other foot beside it.
-# - The swing sole meets the platform before the schedule's touch-down: the wbc's
-#   `early_touchdown` makes it a contact when its F/T sensor loads while descending (without
-#   it the robot falls: the QP pushes the foot on towards z = 0 with no wrench allowed on it).
-# - `swing_xy_fraction: 0.8`: each swing is over its foothold at 80 % and comes down
-#   vertically, so the early touch-down lands where planned (with the whole swing horizontal
-#   the sole lands 4 cm short, its heel on the edge).
-# - At the touch-down the planner re-anchors on the landed sole (measured: 5 cm up), so the
-#   second foot's swing lands on the platform too and the CoM height follows the support soles
-#   (eq. 3.9 profile, continued from the one in force).
+# Blind 5 cm step up (thesis §3.3.1): the planners assume flat ground (every footstep at z = 0) and
+# track in the support-foot frame. WALK-MAN walks up to a platform whose edge is at x = 0.60 m (feet
+# side by side at x = 0.32), steps up with a long, slow step (0.48 m, 1.2 s swing, 14 cm apex: the
+# heel lands 4 cm past the edge) and brings the other foot beside it. The swing sole meets the
+# platform before its touch-down is due: the wbc's `early_touchdown` makes it a contact when its F/T
+# sensor loads while descending (otherwise the QP pushes the foot on towards z = 0 with no wrench
+# allowed on it). `swing_xy_fraction: 0.8` brings each swing over its foothold at 80 % of the swing,
+# then straight down, so an early touch-down lands where planned. At the touch-down the planners
+# re-anchor on the landed sole, so the second foot lands on the platform too and the CoM height
+# follows the support soles (eq. 3.9 profile).
 name: blind_step_up
 description: lower body steps blindly up a 5 cm platform (planner assumes flat ground); no fall, pelvis 5 cm higher
 robot: {variant: lower_body}

@@ -1,6 +1,6 @@
 # CoM sway 5 cm sideways at 0.5 Hz under the whole-body QP: the wbc's own stance reference (after the
-# 1.5 s stance transition, amplitude ramped in over 1 s). In-process the tracking RMS is < 1 mm
-# (tests/unit/test_wbc_closed_loop.py).
+# 1.5 s stance transition, amplitude ramped in over 1 s); tests/unit/control/wbc/test_wbc_closed_loop.py
+# runs the same in process.
 name: com_sway
 description: lower body sways its CoM +-5 cm laterally at 0.5 Hz under the whole-body QP
 robot:

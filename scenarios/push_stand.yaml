@@ -16,7 +16,7 @@ nodes:
   sim_bridge: {}
   wbc:
     qp:
-      min_normal_force: 100.0    # [N] the unloading foot keeps >= 100 N of lambda (realised ~85 N under the push): no lift
+      min_normal_force: 100.0    # [N] the unloading foot keeps >= 100 N of lambda: no lift
 fall: {rule: pelvis_height_below, threshold: 0.5}
 criteria:
   - {metric: duration_reached}

@@ -1,5 +1,5 @@
 # stand.yaml on the second driver: Pinocchio rigid-body dynamics with penalty contacts, no MuJoCo
-# (walkman_sim_bridge/rigid_body_driver.py). Apart from name and description, `driver:` is the only change.
+# (walkman_sim_bridge/rigid_body_driver/). Apart from name and description, `driver:` is the only change.
 name: stand_rigid_body
 description: stand.yaml on the rigid-body (non-MuJoCo) driver; same criteria
 robot:

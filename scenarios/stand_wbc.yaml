@@ -1,4 +1,4 @@
-# Stand 10 s under the whole-body torque controller (thesis §5.3 + App. A), no planner: the wbc holds
+# Stand 30 s under the whole-body torque controller (thesis §5.3 + App. A), no planner: the wbc holds
 # the initial stance (CoM moved over the feet centre in 1.5 s, feet fixed, pelvis upright).
 name: stand_wbc
 description: lower body stands 30 s under the whole-body QP (no reference); pelvis and CoM still
@@ -15,8 +15,8 @@ nodes:
 fall: {rule: pelvis_height_below, threshold: 0.5}   # [m], ground truth
 criteria:
   - {metric: duration_reached}
-  - {metric: pelvis_height_deviation, after: 2.0, max: 0.01}    # [m] issue: < 1 cm
-  - {metric: com_drift, after: 2.0, max: 0.01}                  # [m] estimated CoM, issue: < 1 cm
+  - {metric: pelvis_height_deviation, after: 2.0, max: 0.01}    # [m] < 1 cm
+  - {metric: com_drift, after: 2.0, max: 0.01}                  # [m] estimated CoM, < 1 cm
   - {metric: com_drift, after: 2.0, source: ground_truth, max: 0.01}  # [m] true CoM (ground-truth pelvis + encoders)
   - {metric: topic_rate, topic: /joint_command, min: 990}        # [Hz] sim time
   - {metric: topic_rate, topic: /wbc/diagnostics, min: 990}

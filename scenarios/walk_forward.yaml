@@ -1,12 +1,11 @@
 # Walk forward on /cmd_vel (thesis §3.2): 0.3 m/s from t = 2 s to t = 10 s (10 steps of 0.8 s),
 # then stop standing. Footsteps from the velocity command (eq. 3.6, footstep_planner), LIPM MPC
-# (eq. 3.4-3.5) with event-triggered re-planning (mpc_planner), whole-body QP (wbc).
-# Commanded travel 0.3 m/s x 8 s = 2.4 m = 10 steps x 0.24 m; the zero command adds one closing
-# step: 11 touch-downs. Re-planning deadband 5 cm (the thesis' 2 cm is for push recovery, §3.3.3).
-# Feet 2L = 0.28 m apart while walking (L = 0.14; the robot stands at 0.362): with the stance
-# width the CoM sways ±0.1 m and the stance foot carries |f_t| ~ 0.2 f_z and ~30 N m of yaw
-# moment, which spun it 0.07 rad and slid it 3 cm; at 0.28 m the spin is 0.012 rad, the slip 4 mm.
-# The wbc's friction model is the floor's (mu = 1.0, physics.friction) with a margin: 0.9.
+# (eq. 3.4-3.5) with event-triggered re-planning (mpc_planner), whole-body QP (wbc). Commanded
+# travel 0.3 m/s x 8 s = 2.4 m = 10 steps x 0.24 m; the zero command adds one closing step: 11
+# touch-downs. Re-planning deadband 5 cm (the thesis' 2 cm is for push recovery, §3.3.3). Feet
+# 2L = 0.28 m apart while walking (L = 0.14; the robot stands at 0.362): at the stance width the
+# CoM sways wider and the stance foot's friction and yaw moment make it spin and slide. The wbc's
+# friction model is the floor's (mu = 1.0, physics.friction) with a margin: 0.9.
 name: walk_forward
 description: lower body walks 2.4 m forward on /cmd_vel 0.3 m/s and stops standing; travel within 10 %
 robot: {variant: lower_body}

@@ -15,7 +15,7 @@ nodes:
   wbc:
     qp: {friction: 0.9}            # [-] the floor's mu is 1.0 (walk_forward.yaml)
   footstep_planner:
-    footsteps: &footsteps {half_foot_distance: 0.181, foot_rectangle: [-0.16, 0.16, -0.07, 0.09]}  # [m] L = the stance width: side steps load the feet little (0.14 walked 4 cm less)
+    footsteps: &footsteps {half_foot_distance: 0.181, foot_rectangle: [-0.16, 0.16, -0.07, 0.09]}  # [m] L = the stance width: side steps load the feet little, and the narrower L shortens them
   mpc_planner:
     walking:
       footsteps: *footsteps

@@ -121,7 +121,7 @@ def build_mjcf(tree: RobotTree, base_height: float = 0.0) -> str:
     ET.SubElement(root, "compiler", angle="radian", autolimits="true", inertiafromgeom="false")
     # Friction closer to Coulomb's: the elliptic cone (the pyramid is MuJoCo's approximation of
     # it) and frictional impedance 10x the normal one (`impratio`; at MuJoCo's default 1 a loaded
-    # sole crept ~1 cm in a second under a tangential force of 6 % of f_z, far inside mu).
+    # sole creeps under a tangential force far inside the friction cone).
     ET.SubElement(
         root,
         "option",

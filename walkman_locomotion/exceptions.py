@@ -22,6 +22,7 @@ class InfeasibleQP(WalkmanError):
     """
 
     def __init__(self, message: str, problem: object | None = None) -> None:
+        """The message, and the problem for post-mortem (None when there is none)."""
         super().__init__(message)
         self.problem = problem
 

@@ -1,10 +1,10 @@
 """The restart both proxsuite users (the WBC QP, the LIPM MPCs) take after a failed warm solve.
 
-A warm-started proxsuite solve that fails (a false PRIMAL_INFEASIBLE after a violent state change:
-seen walking on straight legs and on walk_push) leaves its result as the starting point of the
+A warm-started proxsuite solve that fails (a false PRIMAL_INFEASIBLE after a violent state
+change, e.g. a push or walking on straight legs) leaves its result as the starting point of the
 next one, which then fails too. `init` in warm mode keeps that result: the restart switches to the
 equality-constrained initial guess first. The C++ twin is `Kernel::solve_cold` in
-control/native/wbc_kernel.cpp.
+control/wbc/native/wbc_kernel.cpp.
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ def solve_from_scratch(
         qp: a proxsuite dense QP.
         problem: (H, g, A, b, C, l, u) as `QP.init` takes them (None for absent parts).
         then: the initial guess of the solves after this one (set after the solve: proxsuite
-            crashed when it was switched before any result existed, solver_notes).
+            crashes when it is switched before any result exists).
     """
     qp.settings.initial_guess = EQUALITY_CONSTRAINED
     qp.init(*problem)

@@ -1,25 +1,28 @@
 """Records straight from serialized (CDR) messages: 1 kHz inputs without rclpy's Python messages.
 
 Deserializing a sensor_msgs/Imu builds about a dozen Python objects (header, stamp, quaternion,
-vectors, covariance arrays) that `conversions.*_from_ros` then reads once; parsing the CDR bytes
-of a raw subscription gives the same record in ~5-10 instead of ~35-50 us
-(`tests/contract/test_cdr.py` checks each reader against its `conversions` twin on serialized
-messages). The offsets it finds also let a writer refill serialized messages in place. Only little-endian plain CDR (what every DDS on x86/ARM sends) is read;
-anything else raises `ContractError`, never returns a wrong record.
+vectors, covariance arrays) that `conversions.*_from_ros` then reads once; these readers parse the
+CDR bytes of a raw subscription into the same record instead (`tests/contract/test_cdr.py` checks
+each against its `conversions` twin on serialized messages). Only little-endian plain CDR (what
+every DDS on x86/ARM sends) is read into records; anything else raises `ContractError`, never
+returns a wrong record. The leading stamp (`stamp_ns`, `stamp_seconds`) is read in either byte
+order. Writers refill serialized messages through `walkman_msgs_py.cdr_template.CdrTemplate`.
 """
 
 from __future__ import annotations
 
 import struct
+from typing import Any
 
 import numpy as np
 
 from walkman_msgs_py.errors import ContractError
 from walkman_msgs_py.records import ImuRecord, JointCommandRecord, JointStateRecord, WrenchRecord
-from walkman_msgs_py.time import NS_PER_S
+from walkman_msgs_py.time import NS_PER_S, nanoseconds_to_sec_nanosec
 
 _U32 = struct.Struct("<I")
 _STAMP = struct.Struct("<iI")
+_STAMP_BE = struct.Struct(">iI")
 _CDR_LE = (b"\x00\x01", b"\x00\x03")  # CDR_LE, PL_CDR_LE encapsulation ids
 _ORIGIN = 4  # CDR alignment counts from the end of the 4-byte encapsulation header
 
@@ -33,7 +36,8 @@ def _string_end(data: bytes, o: int) -> int:
     """Offset after the CDR string at `o` (4-aligned length incl. NUL, then the bytes)."""
     o += -(o - _ORIGIN) % 4
     (n,) = _U32.unpack_from(data, o)
-    return o + 4 + n
+    end: int = o + 4 + n
+    return end
 
 
 def _doubles(data: bytes, o: int) -> tuple[np.ndarray, int]:
@@ -47,10 +51,34 @@ def _doubles(data: bytes, o: int) -> tuple[np.ndarray, int]:
     return np.frombuffer(data, "<f8", n, o).copy(), o + 8 * n
 
 
-def stamp_seconds(data: bytes) -> float:
+Payload = bytes | bytearray | memoryview
+"""A serialized message as a raw subscription, a journal or an MCAP reader hands it over."""
+
+
+def _stamp(data: Payload) -> tuple[int, int]:
+    """(sec, nanosec) of the builtin_interfaces/Time that starts a payload.
+
+    The Time follows the 4-byte encapsulation header; odd encapsulation ids are little endian.
+    """
+    sec, nanosec = (_STAMP if data[1] & 1 else _STAMP_BE).unpack_from(data, _ORIGIN)
+    return sec, nanosec
+
+
+def stamp_ns(data: Payload) -> int:
+    """Nanoseconds of the builtin_interfaces/Time that starts a payload (a header's, a Clock's)."""
+    sec, nanosec = _stamp(data)
+    return sec * NS_PER_S + nanosec
+
+
+def stamp_seconds(data: Payload) -> float:
     """Seconds of the builtin_interfaces/Time that starts a payload (= time.stamp_to_seconds)."""
-    sec, nanosec = _STAMP.unpack_from(data, _ORIGIN)
+    sec, nanosec = _stamp(data)
     return sec + nanosec / NS_PER_S
+
+
+def set_stamp(buffer: bytearray, ns: int) -> None:
+    """Overwrite the leading builtin_interfaces/Time of a little-endian serialized message."""
+    _STAMP.pack_into(buffer, _ORIGIN, *nanoseconds_to_sec_nanosec(ns))
 
 
 def _frame_id(data: bytes) -> tuple[str, int]:
@@ -60,7 +88,7 @@ def _frame_id(data: bytes) -> tuple[str, int]:
     return data[start : start + n - 1].decode(), start + n
 
 
-def double_block(data: bytes, strings: int = 0) -> int:
+def _double_block(data: bytes, strings: int = 0) -> int:
     """Offset of the first float64 after the header and `strings` more strings (8-aligned).
 
     sensor_msgs/Imu, geometry_msgs/WrenchStamped (strings=0) and nav_msgs/Odometry (strings=1,
@@ -110,18 +138,6 @@ class NamedArraysReader:
             arrays.append(a)
         return stamp_seconds(data), self._names, arrays
 
-    def offsets(self, data: bytes) -> list[tuple[int, int]]:
-        """(offset of the first element, length) of each array: where a writer refills them."""
-        o, out = self.names_end(data), []
-        for _ in range(self._arrays):
-            o += -(o - _ORIGIN) % 4
-            (n,) = _U32.unpack_from(data, o)
-            o += 4
-            o += -(o - _ORIGIN) % 8 if n else 0
-            out.append((o, n))
-            o += 8 * n
-        return out
-
 
 class JointStateReader(NamedArraysReader):
     """sensor_msgs/JointState CDR -> JointStateRecord (as `conversions.joint_state_from_ros`)."""
@@ -154,11 +170,11 @@ class JointCommandReader(NamedArraysReader):
 _TRANSFORM = struct.Struct("<7d")
 
 
-def tf_message_to_cdr(transforms: list[dict]) -> bytes:
+def tf_message_to_cdr(transforms: list[dict[str, Any]]) -> bytes:
     """tf2_msgs/TFMessage CDR of geometry_msgs/TransformStamped dicts (as mcap_ros2 encodes them).
 
-    No tf2_msgs Python package exists for these wheels; mcap_ros2's generic encoder took ~290 us
-    for a message of 12 transforms here, this ~60 us (the same bytes: tests/contract/test_cdr.py).
+    No tf2_msgs Python package exists for these wheels, and mcap_ros2's generic encoder is several
+    times slower on this one fixed layout (the same bytes: tests/contract/test_cdr.py).
 
     Args:
         transforms: {"header": {"stamp": {"sec", "nanosec"}, "frame_id"}, "child_frame_id",
@@ -184,22 +200,11 @@ def tf_message_to_cdr(transforms: list[dict]) -> bytes:
     return bytes(out)
 
 
-def stamp_ns(data: bytes) -> int:
-    """Nanoseconds of the builtin_interfaces/Time that starts a payload (a header's, a Clock's)."""
-    sec, nanosec = _STAMP.unpack_from(data, _ORIGIN)
-    return sec * NS_PER_S + nanosec
-
-
-def set_stamp(buffer: bytearray, ns: int) -> None:
-    """Overwrite the leading builtin_interfaces/Time of a serialized message in place."""
-    _STAMP.pack_into(buffer, _ORIGIN, *divmod(ns, NS_PER_S))
-
-
 def imu_from_cdr(data: bytes) -> ImuRecord:
     """sensor_msgs/Imu CDR -> ImuRecord (as `conversions.imu_from_ros`)."""
     _check(data)
     # orientation (4), covariance (9), angular velocity (3), covariance (9), acceleration (3)
-    values = np.frombuffer(data, "<f8", 28, double_block(data))
+    values = np.frombuffer(data, "<f8", 28, _double_block(data))
     return ImuRecord(
         stamp_seconds(data), values[0:4].copy(), values[13:16].copy(), values[25:28].copy()
     )
@@ -209,5 +214,5 @@ def wrench_from_cdr(data: bytes) -> WrenchRecord:
     """geometry_msgs/WrenchStamped CDR -> WrenchRecord (as `conversions.wrench_from_ros`)."""
     _check(data)
     frame_id, _ = _frame_id(data)
-    values = np.frombuffer(data, "<f8", 6, double_block(data))
+    values = np.frombuffer(data, "<f8", 6, _double_block(data))
     return WrenchRecord(stamp_seconds(data), frame_id, values[0:3].copy(), values[3:6].copy())

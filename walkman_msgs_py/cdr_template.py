@@ -1,14 +1,14 @@
-"""Serialized messages refilled in place: the 1 kHz planner and controller messages without rclpy's
-Python message objects.
+"""Serialized messages refilled in place: the 1 kHz messages without rclpy's Python message objects.
 
-Building a walkman_msgs/LocomotionReference through `conversions.reference_to_ros` makes ~40 Python
-messages (points, vectors, quaternions, poses) and took ~260 us here; rclpy then serializes them.
+The one mechanism every in-place writer uses (the bridge's sensor messages, the controller's
+commands, the wires of `walkman_msgs_py.wire`). Building a message through `conversions.*_to_ros`
+makes dozens of Python messages (points, vectors, quaternions, poses) that rclpy then serializes.
 A `CdrTemplate` serializes one example message once, lays out where each number lies by the plain
 CDR rules (each primitive aligned to its size from byte 4; strings and sequences prefixed by a
 uint32 length), checks that layout once through rclpy's deserialization, and then writes or reads
-all numbers of a message of the same shape (same strings, same sequence lengths) in a few us.
-(Locating the numbers by serializing twice and diffing failed now and then: the padding bytes of
-a serialization are uninitialised memory.)
+all numbers of a message of the same shape (same strings, same sequence lengths) in place. The
+layout is computed, not found by serializing twice and diffing: the padding bytes of a
+serialization are uninitialised memory.
 `tests/contract/test_cdr_template.py` checks the messages against rclpy's serialization of the
 conversions, and the records read back against `conversions.*_from_ros`.
 """
@@ -16,7 +16,7 @@ conversions, and the records read back against `conversions.*_from_ros`.
 from __future__ import annotations
 
 import struct
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -104,20 +104,30 @@ class CdrTemplate:
         paths: the numbers' field paths ("com_position.x", "task_errors[2]", ...), in
             definition order: the order of `write`'s and `read`'s values.
         size: the serialized size [bytes].
+        buffer: the serialized message, rewritten in place by `write` and through `view`s
+            (publish it as is, or the bytes `write` returns).
     """
 
-    def __init__(self, example: Any) -> None:
+    def __init__(self, example: Any, serialize: Callable[[Any], bytes] | None = None) -> None:
         """Lay out `example`'s serialization (it is not modified) and check the layout.
+
+        Args:
+            example: the rclpy message whose shape (strings, sequence lengths) the template has.
+            serialize: the serializer (rclpy's `serialize_message` if None).
 
         Raises:
             ContractError: a type the layout does not handle, or offsets that do not read back
                 what they should (checked once through rclpy's deserialization).
         """
-        from rclpy.serialization import deserialize_message, serialize_message
+        from rclpy.serialization import deserialize_message
 
+        if serialize is None:
+            from rclpy.serialization import serialize_message
+
+            serialize = serialize_message
         all_leaves, size = _layout(example)
         leaves = [leaf for leaf in all_leaves if leaf[1] in _TEMPLATED]
-        buffer = bytearray(serialize_message(example))
+        buffer = bytearray(serialize(example))
         if size != len(buffer):
             raise ContractError(
                 f"{type(example).__name__}: laid out {size} bytes, serialized {len(buffer)}"
@@ -142,7 +152,8 @@ class CdrTemplate:
         doubles = [k for k, (_, kind, _) in enumerate(leaves) if kind == "double"]
         self.paths = tuple(path for path, _, _ in leaves)
         self.size = len(buffer)
-        self._buffer = buffer
+        self.buffer = buffer
+        self._leaves = leaves
         self._f8 = np.frombuffer(buffer, "<f8", (len(buffer) - 4) // 8, 4)  # the 8-byte grid
         self._double_index = np.array([(leaves[k][2] - 4) // 8 for k in doubles], dtype=np.intp)
         self._doubles = np.array(doubles, dtype=np.intp)
@@ -160,19 +171,42 @@ class CdrTemplate:
         if values.shape != (len(self.paths),):
             raise ContractError(f"{len(self.paths)} values expected, got shape {values.shape}")
         if stamp_ns is not None:
-            cdr.set_stamp(self._buffer, stamp_ns)
+            cdr.set_stamp(self.buffer, stamp_ns)
         self._f8[self._double_index] = values[self._doubles]
         for k, fmt, offset, cast in self._others:
-            fmt.pack_into(self._buffer, offset, cast(values[k]))
-        return bytes(self._buffer)
+            fmt.pack_into(self.buffer, offset, cast(values[k]))
+        return bytes(self.buffer)
+
+    def view(self, path: str, count: int) -> np.ndarray:
+        """A writable float64 view (count,) of `buffer` from the double at `path` on.
+
+        For a float64 sequence or array ("position[0]") or consecutive float64 fields
+        ("orientation.x" and what follows). Empty for `count` 0.
+
+        Raises:
+            ContractError: `path` is not a double of this template, or the `count` doubles from
+                it are not consecutive in the serialization.
+        """
+        if count == 0:
+            return np.zeros(0)
+        if path not in self.paths:
+            raise ContractError(f"{path}: not a number of this template ({self.paths[:4]}...)")
+        k = self.paths.index(path)
+        run = self._leaves[k : k + count]
+        start = run[0][2]
+        if len(run) != count or any(
+            kind != "double" or offset != start + 8 * i for i, (_, kind, offset) in enumerate(run)
+        ):
+            raise ContractError(f"{path}: {count} consecutive doubles expected from it")
+        return np.frombuffer(self.buffer, "<f8", count, start)
 
     def read(self, data: bytes) -> np.ndarray | None:
         """The values (in `paths` order, as floats) of a message of this shape, else None.
 
         None when the size, the encapsulation or the header's frame_id differ from the
         example's: the caller falls back to rclpy's deserialization. Up to 3 trailing bytes are
-        the transport's padding to a multiple of 4 (a 294-byte EstimatedState arrives as 296:
-        read exactly, every estimate went through rclpy's deserialization, ~0.3 ms of CPU).
+        the transport's padding to a multiple of 4 (a 294-byte EstimatedState arrives as 296
+        bytes, and a message the template refused would take rclpy's slow deserialization).
         """
         if (
             not 0 <= len(data) - self.size <= 3

@@ -3,13 +3,12 @@
   Fast DDS settings of the walkman graph (walkman_msgs_py/dds.py; the orchestrator points
   FASTRTPS_DEFAULT_PROFILES_FILE here for every node it starts, unless the user set one).
   Only timing of the protocol; QoS (reliability, history, depth, durability) stay the topic table's.
-  Measured on a 2-core machine (2026-12-14), stand scenario:
   - participant announcements every 0.25 s (default 3 s) and 20 initial ones 50 ms apart
-    (default 5 x 100 ms): a node started after the others matched its readers after up to ~3.3 s,
-    now within ~0.25 s;
+    (default 5 x 100 ms): a node started after the others matches its readers within one
+    announcement period instead of up to the default's;
   - writer heartbeats every 0.1 s (default 3 s): a reliable writer waiting for its readers'
-    acknowledgements at exit (the sim bridge, so the recorder has everything) waited up to 3 s,
-    now ~0.1 s.
+    acknowledgements at exit (the sim bridge, so the recorder has everything) waits at most one
+    heartbeat period.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>

@@ -8,12 +8,18 @@ from __future__ import annotations
 
 import dataclasses
 import typing
-from typing import Any, TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar
 
-from rcl_interfaces.msg import ParameterDescriptor, ParameterType
+from rcl_interfaces.msg import (  # type: ignore[import-untyped]  # the ROS wheel: no py.typed
+    ParameterDescriptor,
+    ParameterType,
+)
 from rclpy.parameter import Parameter
 
-C = TypeVar("C")
+if TYPE_CHECKING:
+    from _typeshed import DataclassInstance
+
+C = TypeVar("C", bound="DataclassInstance")
 
 _SCALAR = {
     float: ParameterType.PARAMETER_DOUBLE,
@@ -69,8 +75,8 @@ def declare_config(node: Any, cls: type[C], prefix: str = "", defaults: Any | No
         elif f.default is not dataclasses.MISSING:
             default = f.default
         else:
-            default = f.default_factory()  # type: ignore[misc]
-        if dataclasses.is_dataclass(hint):
+            default = f.default_factory()  # type: ignore[operator]  # not MISSING: config defaults
+        if isinstance(hint, type) and dataclasses.is_dataclass(hint):
             values[f.name] = declare_config(node, hint, name + ".", default)
             continue
         ptype, elem = _parameter_type(hint)

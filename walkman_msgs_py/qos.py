@@ -3,45 +3,52 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any
+from typing import Any, cast
 
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from walkman_msgs_py.topics import Qos, Topic, message_class
 
+
+def qos_profile(**policies: Any) -> QoSProfile:
+    """A QoSProfile from keyword policies (rclpy's constructor is unannotated: typed once here)."""
+    make = cast("Callable[..., QoSProfile]", QoSProfile)
+    return make(**policies)
+
+
 _PROFILES = {
-    Qos.STREAM: QoSProfile(
+    Qos.STREAM: qos_profile(
         history=HistoryPolicy.KEEP_LAST,
         depth=10,
         reliability=ReliabilityPolicy.RELIABLE,
         durability=DurabilityPolicy.VOLATILE,
     ),
-    Qos.SENSOR: QoSProfile(
+    Qos.SENSOR: qos_profile(
         history=HistoryPolicy.KEEP_LAST,
         depth=10,
         reliability=ReliabilityPolicy.RELIABLE,
         durability=DurabilityPolicy.VOLATILE,
     ),
-    Qos.COMMAND: QoSProfile(
+    Qos.COMMAND: qos_profile(
         history=HistoryPolicy.KEEP_LAST,
         depth=10,
         reliability=ReliabilityPolicy.RELIABLE,
         durability=DurabilityPolicy.VOLATILE,
     ),
-    Qos.LATCHED: QoSProfile(
+    Qos.LATCHED: qos_profile(
         history=HistoryPolicy.KEEP_LAST,
         depth=1,
         reliability=ReliabilityPolicy.RELIABLE,
         durability=DurabilityPolicy.TRANSIENT_LOCAL,
     ),
-    Qos.EVENTS: QoSProfile(
+    Qos.EVENTS: qos_profile(
         history=HistoryPolicy.KEEP_LAST,
         depth=100,
         reliability=ReliabilityPolicy.RELIABLE,
         durability=DurabilityPolicy.VOLATILE,
     ),
-    Qos.CLOCK: QoSProfile(
+    Qos.CLOCK: qos_profile(
         history=HistoryPolicy.KEEP_LAST,
         depth=1,
         reliability=ReliabilityPolicy.RELIABLE,
@@ -68,7 +75,7 @@ def reader_qos_for(topic: Topic) -> QoSProfile:
     """
     qos = _PROFILES[topic.qos]
     if topic.qos in BEST_EFFORT_READERS:
-        qos = QoSProfile(
+        qos = qos_profile(
             history=qos.history,
             depth=qos.depth,
             reliability=ReliabilityPolicy.BEST_EFFORT,
@@ -77,17 +84,20 @@ def reader_qos_for(topic: Topic) -> QoSProfile:
     return qos
 
 
-# Publishers keep a deep history: a reliable writer drops a sample a slow reader (the recorder, starved
-# of CPU for a moment) has not acknowledged once its history is full. At 1000 the recorder stopped
-# for 3 s (SIGSTOP) in a lockstep run lost ~500 ticks of every topic; 5000 ticks = 5 s at 1 kHz.
+# Publishers keep a deep history: a reliable writer drops a sample a slow reader (the recorder,
+# starved of CPU for a moment) has not acknowledged once its history is full. 5000 ticks = 5 s at
+# 1 kHz: a reader stopped for seconds (a SIGSTOPped recorder in a lockstep run) loses no tick.
 PUBLISHER_DEPTH = 5000
 
 
 def publisher_qos_for(topic: Topic) -> QoSProfile:
-    """A writer's QoS of a contract topic: the topic's, history deepened when volatile (see above)."""
+    """A writer's QoS of a contract topic: the topic's, history deepened when volatile.
+
+    See `PUBLISHER_DEPTH`.
+    """
     qos = qos_for(topic)
     if qos.durability == DurabilityPolicy.VOLATILE:
-        qos = QoSProfile(
+        qos = qos_profile(
             history=qos.history,
             depth=max(qos.depth, PUBLISHER_DEPTH),
             reliability=qos.reliability,
@@ -97,7 +107,10 @@ def publisher_qos_for(topic: Topic) -> QoSProfile:
 
 
 def make_publisher(node: Node, topic: Topic) -> Any:
-    """Create a publisher for a contract topic with its type and writer QoS (`publisher_qos_for`)."""
+    """Create a publisher for a contract topic with its type and writer QoS.
+
+    The QoS is `publisher_qos_for`'s.
+    """
     return node.create_publisher(message_class(topic.type), topic.name, publisher_qos_for(topic))
 
 

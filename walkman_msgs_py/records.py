@@ -153,7 +153,10 @@ class Pose:
 
 @dataclass(frozen=True)
 class FootTarget:
-    """Desired sole pose, spatial velocity and acceleration (linear (3,) then angular (3,)) in odom."""
+    """Desired sole pose, spatial velocity and acceleration in odom.
+
+    Velocity and acceleration (6,): linear (3,) then angular (3,).
+    """
 
     pose: Pose = field(default_factory=Pose)
     velocity: np.ndarray = field(default_factory=lambda: _zeros(6))
@@ -162,7 +165,7 @@ class FootTarget:
 
 @dataclass(frozen=True)
 class LocomotionReferenceRecord:
-    """What the planners ask of the whole-body controller (walkman_msgs/LocomotionReference), in odom.
+    """What the planners ask of the whole-body controller, in odom (LocomotionReference).
 
     Attributes:
         t: stamp [s].
@@ -195,11 +198,12 @@ class LocomotionReferenceRecord:
 
 @dataclass(frozen=True)
 class EstimatedStateRecord:
-    """Floating-base and centroidal estimate (walkman_msgs/EstimatedState), in odom, no ground truth.
+    """Floating-base and centroidal estimate in odom, no ground truth (EstimatedState).
 
     Attributes:
         t: stamp [s].
-        base: base_link pose.  v_base: linear velocity in odom (3,).  omega_base: angular, odom (3,).
+        base: base_link pose.  v_base: linear velocity in odom (3,).
+        omega_base: angular velocity in odom (3,).
         p_com: [m] (3,).  v_com: [m/s] (3,).
         soles: (left, right) sole poses.
         contact: (left, right) contact flags from the F/T sensors.
@@ -255,7 +259,10 @@ class FootstepStatusRecord:
 
 @dataclass(frozen=True)
 class VelocityCommandRecord:
-    """A velocity command (geometry_msgs/Twist on /cmd_vel), base frame: vx, vy [m/s], wz [rad/s]."""
+    """A velocity command (geometry_msgs/Twist on /cmd_vel), base frame.
+
+    vx, vy [m/s], wz [rad/s].
+    """
 
     vx: float = 0.0
     vy: float = 0.0

@@ -7,6 +7,8 @@ truth, if expected) of one stamp are in. Older incomplete ticks are dropped.
 
 from __future__ import annotations
 
+from typing import Any
+
 from walkman_msgs_py.records import (
     GroundTruthRecord,
     ImuRecord,
@@ -23,8 +25,9 @@ class StateAssembler:
     """Collects per-stamp parts and returns SensorReadings when a stamp is complete."""
 
     def __init__(self, expect_ground_truth: bool = False, max_pending: int = 20) -> None:
+        """Wait for ground truth too if asked; keep at most `max_pending` incomplete stamps."""
         self._parts = _PARTS + (("ground_truth",) if expect_ground_truth else ())
-        self._pending: dict[int, dict[str, object]] = {}
+        self._pending: dict[int, dict[str, Any]] = {}  # stamp [ns] -> part name -> record
         self._max_pending = max_pending
         self._last_completed = -1
 
@@ -33,7 +36,7 @@ class StateAssembler:
         """Whether a tick newer than the last completed one has some of its parts."""
         return bool(self._pending)
 
-    def _add(self, key: str, t: float, rec: object) -> SensorReadings | None:
+    def _add(self, key: str, t: float, rec: Any) -> SensorReadings | None:
         stamp = seconds_to_nanoseconds(t)
         if stamp < self._last_completed:  # a repeat of the last stamp is answered again: a driver
             return None  # re-publishes its initial state until an answer reaches it (start-up)
@@ -48,7 +51,7 @@ class StateAssembler:
         self._last_completed = stamp
         return SensorReadings(
             t=t, ground_truth=parts.get("ground_truth"), **{k: parts[k] for k in _PARTS}
-        )  # type: ignore[arg-type]
+        )
 
     def add_joint_state(self, rec: JointStateRecord) -> SensorReadings | None:
         """Add encoders; returns the tick's readings if now complete."""

@@ -17,7 +17,7 @@ class Qos(Enum):
 
     STREAM = "stream"  # the 1 kHz state: written reliable, keep last 10, volatile (the recorder
     # gets every sample); read best effort by the loop (SensorDataQoS: any driver matches; a
-    # reliable writer keeps no acknowledgement state for them: ~40 % less of its CPU a message)
+    # reliable writer keeps no acknowledgement state for them, which saves it CPU a message)
     SENSOR = "sensor"  # reliable, keep last 10, volatile (diagnostics, plots)
     COMMAND = "command"  # reliable, keep last 10, volatile
     LATCHED = "latched"  # reliable, keep last 1, transient local (late joiners get it)
@@ -263,7 +263,8 @@ TOPICS: dict[str, Topic] = {
 def message_class(type_name: str) -> type:
     """Import and return the Python class of 'pkg/msg/Name' (e.g. 'sensor_msgs/msg/JointState')."""
     pkg, _, name = type_name.split("/")
-    return getattr(importlib.import_module(f"{pkg}.msg"), name)
+    cls: type = getattr(importlib.import_module(f"{pkg}.msg"), name)
+    return cls
 
 
 def markdown_table() -> str:

@@ -79,19 +79,21 @@ def validate_joint_command(
 
 
 class JointCommandValidator:
-    """`validate_joint_command` for one model at the control rate: the reorder index is cached per
-    received name order and the five arrays are checked in one pass; on any failure the slow path
-    runs to produce its message.
+    """`validate_joint_command` for one model at the control rate.
+
+    The reorder index is cached per received name order and the five arrays are checked in one
+    pass; on any failure the slow path runs to produce its message.
     """
 
     def __init__(
         self, names: Sequence[str], effort_limit: np.ndarray | None = None, max_gain: float = 1e5
     ) -> None:
         """Build for the driver's joint `names`, their torque limits (n,) [N m] and the gain cap."""
+        limit = None if effort_limit is None else np.asarray(effort_limit, dtype=float)
         self.names = tuple(names)
-        self.effort_limit = None if effort_limit is None else np.asarray(effort_limit, dtype=float)
+        self.effort_limit = limit
         self.max_gain = max_gain
-        self._tau_bound = None if effort_limit is None else 10.0 * self.effort_limit
+        self._tau_bound = None if limit is None else 10.0 * limit
         self._received: tuple[str, ...] | None = None
         self._index: np.ndarray | None = None  # None: received in `names`' order
 
@@ -123,7 +125,10 @@ class JointCommandValidator:
 
 
 def validate_velocity_command(rec: VelocityCommandRecord) -> None:
-    """Raise ContractError for NaN or infinite velocity commands (range clamping is the planner's)."""
+    """Raise ContractError for NaN or infinite velocity commands.
+
+    Range clamping is the planner's.
+    """
     for name in ("vx", "vy", "wz"):
         value = getattr(rec, name)
         if not math.isfinite(value):

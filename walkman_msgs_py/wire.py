@@ -1,12 +1,12 @@
 """The planners' and the controller's 1 kHz messages straight to and from CDR bytes.
 
 Per tick the wbc writes /joint_command, /estimated_state and /wbc/diagnostics and reads
-/wbc/reference; the MPC planner reads /estimated_state and writes /wbc/reference. Through rclpy's
-Python messages and `conversions` that was ~0.1-0.3 ms of CPU per message; these wires lay the
-records' numbers into a `CdrTemplate` of the message instead (a few us). The messages are those of
-rclpy's serialization of `conversions.*_to_ros` and the records those of `conversions.*_from_ros`
-(tests/contract/test_cdr_template.py); a message of another shape (another frame_id, another
-status text) takes the `conversions` path.
+/wbc/reference; the MPC planner reads /estimated_state and writes /wbc/reference. Instead of
+rclpy's Python messages and `conversions`, these wires lay the records' numbers into a
+`CdrTemplate` of the message. The messages are those of rclpy's serialization of
+`conversions.*_to_ros` and the records those of `conversions.*_from_ros`
+(tests/contract/test_cdr_template.py, tests/contract/test_cdr.py); a message of another shape
+(another frame_id, another status text) takes the `conversions` path.
 """
 
 from __future__ import annotations
@@ -22,6 +22,7 @@ from walkman_msgs_py.cdr_template import CdrTemplate
 from walkman_msgs_py.records import (
     EstimatedStateRecord,
     FootTarget,
+    JointCommandRecord,
     LocomotionReferenceRecord,
     Pose,
     WbcDiagnosticsRecord,
@@ -197,4 +198,26 @@ class DiagnosticsWriter:
         return template.write(values, seconds_to_nanoseconds(r.t))
 
 
-__all__ = ["DiagnosticsWriter", "EstimatedStateWire", "ReferenceWire"]
+class CommandWriter:
+    """JointCommandRecord -> walkman_msgs/JointCommand CDR bytes, for `publisher.publish(bytes)`.
+
+    The message is built by the contract's `joint_command_to_ros` and laid out once per joint
+    order and array lengths; later commands only rewrite its stamp and numbers in place.
+    """
+
+    def __init__(self) -> None:
+        """Nothing serialized yet."""
+        self._shape: tuple[tuple[str, ...], tuple[tuple[int, ...], ...]] | None = None
+        self._template: CdrTemplate | None = None
+
+    def __call__(self, r: JointCommandRecord) -> bytes:
+        """The serialized command."""
+        values = (r.q_ref, r.v_ref, r.tau_ref, r.kp, r.kd)
+        shape = (tuple(r.names), tuple(np.shape(v) for v in values))
+        if self._template is None or shape != self._shape:
+            self._template = CdrTemplate(cv.joint_command_to_ros(r))
+            self._shape = shape
+        return self._template.write(np.concatenate(values), seconds_to_nanoseconds(r.t))
+
+
+__all__ = ["CommandWriter", "DiagnosticsWriter", "EstimatedStateWire", "ReferenceWire"]

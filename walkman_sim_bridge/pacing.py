@@ -1,10 +1,17 @@
-"""Wall-clock bookkeeping of the bridge loop: the realtime command watchdog and the progress line.
+"""Bookkeeping of the bridge loop: the command to apply, the realtime watchdog, the progress line.
 
 Pure Python (no rclpy), so the node stays a thin adapter and this logic is unit-tested alone.
 Times are wall seconds from `time.monotonic()`, passed in by the caller.
 """
 
 from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+from walkman_msgs_py.records import JointCommandRecord
+from walkman_msgs_py.validation import JointCommandValidator
+from walkman_sim_bridge.ros_messages import newest_valid_command
 
 
 class CommandWatchdog:
@@ -79,3 +86,28 @@ class ProgressMeter:
         rtf = (sim_time - self._sim) / elapsed
         self._wall, self._sim = now, sim_time
         return f"PROGRESS sim_time={sim_time:.3f} rtf={rtf:.3f}"
+
+
+class CommandSelector:
+    """Which command a tick applies: the newest valid of those received, else hold, else damping.
+
+    Holding (None: the simulator keeps the last command) once a valid command came; damping
+    while none ever did. Pure bookkeeping: the caller logs the rejections.
+    """
+
+    def __init__(
+        self,
+        validate: JointCommandValidator,
+        damping: Callable[[], JointCommandRecord],
+    ) -> None:
+        """`validate`: the driver's validator; `damping()`: the damping command of now."""
+        self._validate, self.damping = validate, damping
+        self._good: JointCommandRecord | None = None
+
+    def select(self, msgs: list[Any]) -> tuple[JointCommandRecord | None, bool, list[str]]:
+        """(command to apply, any valid, rejection messages) of the commands `msgs` received."""
+        good, errors = newest_valid_command(msgs, self._validate)
+        if good is not None:
+            self._good = good
+            return good, True, errors
+        return (self.damping() if msgs and self._good is None else None), False, errors

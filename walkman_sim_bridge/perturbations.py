@@ -85,7 +85,7 @@ def resolve_body(model: mujoco.MjModel, name: str) -> int:
     Raises:
         ConfigError: no such body, site or alias; the message lists the bodies.
     """
-    body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
+    body: int = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
     if body >= 0:
         return body
     if name in (frames.BASE, PELVIS):

@@ -1,4 +1,4 @@
-"""Rigid-body bridge node: the Pinocchio penalty-contact robot (`rigid_body_driver.py`) on ROS.
+"""Rigid-body bridge node: the Pinocchio penalty-contact robot (`rigid_body_driver/`) on ROS.
 
 The same node as `walkman_sim_bridge.node` (same name `sim_bridge`, topics, parameters, lockstep
 and realtime behaviour, damping after `command_timeout`), with `RigidBodySimulator` injected in
@@ -11,8 +11,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from rclpy.node import Node
-
+from walkman_locomotion.nodes.runtime.node import TypedNode
 from walkman_msgs_py.params import declare_config
 from walkman_sim_bridge.config import (
     BridgeConfig,
@@ -30,7 +29,7 @@ def sim_config_from_ros(**node_kwargs: Any) -> SimConfig:
 
     The probe has the bridge's name, so command-line remaps and params files apply to it alike.
     """
-    probe = Node("sim_bridge", **node_kwargs)
+    probe = TypedNode("sim_bridge", **node_kwargs)
     try:
         world = declare_config(probe, BridgeConfig).world()
         return sim_config_from_parameters(declare_config(probe, SimParameters), *world)

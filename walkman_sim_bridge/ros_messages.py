@@ -1,12 +1,13 @@
 """The bridge's outgoing messages, serialized once and refilled in place every tick.
 
 The messages are made by `walkman_msgs_py.conversions` from the first readings (so frame ids,
-joint names and layout are the contract's) and serialized by rclpy; `fill` then only rewrites
-stamps and numbers inside those CDR bytes (numpy views at offsets `walkman_msgs_py.cdr` finds),
-and the node publishes the bytes: no Python message is built, converted or serialized per tick.
-`tests/unit/test_simulator_messages.py` checks that the refilled bytes deserialize, through the
-contract's `*_from_ros`, to the simulator's readings. Message types only: no rclpy here (the node
-passes rclpy's serializer).
+joint names and layout are the contract's) and serialized by rclpy into a
+`walkman_msgs_py.cdr_template.CdrTemplate` each; `fill` then only rewrites stamps and numbers
+inside those CDR bytes (numpy views the templates give), and the node publishes the bytes: no
+Python message is built, converted or serialized per tick.
+`tests/unit/sim_bridge/test_simulator_messages.py` checks that the refilled bytes deserialize,
+through the contract's `*_from_ros`, to the simulator's readings. The node passes rclpy's
+serializer; rclpy is imported here only when the templates check their layouts.
 """
 
 from __future__ import annotations
@@ -15,10 +16,9 @@ import struct
 from collections.abc import Callable
 from typing import Any
 
-import numpy as np
-
 from walkman_msgs_py import cdr, topics
 from walkman_msgs_py import conversions as cv
+from walkman_msgs_py.cdr_template import CdrTemplate
 from walkman_msgs_py.errors import ContractError
 from walkman_msgs_py.records import JointCommandRecord, SensorReadings
 from walkman_msgs_py.time import seconds_to_nanoseconds
@@ -26,19 +26,14 @@ from walkman_msgs_py.validation import JointCommandValidator
 
 
 class _Payload:
-    """A serialized message and writable float64 views into it."""
+    """A serialized message (`buffer`, refilled in place) and its template."""
 
-    def __init__(self, topic: topics.Topic, data: bytes, strings: int = 0, block: int = 0) -> None:
+    def __init__(
+        self, topic: topics.Topic, example: Any, serialize: Callable[[Any], bytes]
+    ) -> None:
         self.topic = topic
-        self.buffer = bytearray(data)
-        self.doubles = None
-        if block:
-            offset = cdr.double_block(self.buffer, strings)
-            self.doubles = np.frombuffer(self.buffer, "<f8", block, offset)
-
-    def arrays(self, reader: cdr.NamedArraysReader) -> list[np.ndarray]:
-        offsets = reader.offsets(bytes(self.buffer))
-        return [np.frombuffer(self.buffer, "<f8", n, o) for o, n in offsets]
+        self.template = CdrTemplate(example, serialize)
+        self.buffer = self.template.buffer
 
 
 class SensorMessages:
@@ -52,26 +47,37 @@ class SensorMessages:
     """
 
     def __init__(self, readings: SensorReadings, serialize: Callable[[Any], bytes]) -> None:
-        """Build the messages from the first readings (names and frames stay) and serialize them
-        with `serialize` (rclpy.serialization.serialize_message).
+        """Build the messages from the first readings (names and frames stay).
+
+        They are serialized with `serialize` (rclpy.serialization.serialize_message).
         """
         gt, ser = readings.ground_truth, serialize
-        self._imu = _Payload(topics.IMU, ser(cv.imu_to_ros(readings.imu)), block=28)
-        self._ft = [
-            _Payload(t, ser(cv.wrench_to_ros(w)), block=6)
+        imu = _Payload(topics.IMU, cv.imu_to_ros(readings.imu), ser)
+        ft = [
+            _Payload(t, cv.wrench_to_ros(w), ser)
             for t, w in ((topics.LEFT_FT, readings.ft_left), (topics.RIGHT_FT, readings.ft_right))
         ]
-        self._gt = (
-            _Payload(topics.GROUND_TRUTH, ser(cv.ground_truth_to_ros(gt)), 1, block=85)
+        ground_truth = (
+            _Payload(topics.GROUND_TRUTH, cv.ground_truth_to_ros(gt), ser)
             if gt is not None
             else None
         )
-        joints = _Payload(topics.JOINT_STATES, ser(cv.joint_state_to_ros(readings.joints)))
-        self._q, self._v, self._tau = joints.arrays(cdr.JointStateReader())
+        joints = _Payload(topics.JOINT_STATES, cv.joint_state_to_ros(readings.joints), ser)
+        # the float64 blocks `fill` rewrites: Imu's orientation (4), covariance (9), angular
+        # velocity (3), covariance (9), acceleration (3); a wrench's force and torque; Odometry's
+        # position, orientation, covariance (36), linear, angular, covariance (36)
+        self._imu = imu.template.view("orientation.x", 28)
+        self._ft = [p.template.view("wrench.force.x", 6) for p in ft]
+        self._gt = ground_truth.template.view("pose.pose.position.x", 85) if ground_truth else None
+        j = readings.joints
+        self._q, self._v, self._tau = (
+            joints.template.view(f"{name}[0]", len(a))
+            for name, a in (("position", j.q), ("velocity", j.v), ("effort", j.tau))
+        )
         # the controller's inputs first, /joint_states last of them; then /clock and the ground
-        # truth, which the controller does not wait for (each reader of a message costs ~35 us)
-        clock = _Payload(topics.CLOCK, ser(cv.clock_to_ros(readings.t)))
-        order = [self._imu, *self._ft, joints, clock, self._gt]
+        # truth, which the controller does not wait for (every reader of a message costs CPU)
+        clock = _Payload(topics.CLOCK, cv.clock_to_ros(readings.t), ser)
+        order = [imu, *ft, joints, clock, ground_truth]
         self.in_order = [(p.topic, p) for p in order if p is not None]
         self.stamp_ns = -1
         self.fill(readings)
@@ -82,13 +88,13 @@ class SensorMessages:
         for _, payload in self.in_order:
             cdr.set_stamp(payload.buffer, ns)
         self._q[:], self._v[:], self._tau[:] = r.joints.q, r.joints.v, r.joints.tau
-        imu = self._imu.doubles  # orientation (4), cov (9), angular velocity (3), cov (9), accel
+        imu = self._imu
         imu[0:4], imu[13:16], imu[25:28] = r.imu.quat_world_imu, r.imu.omega_imu, r.imu.accel_imu
-        for payload, rec in zip(self._ft, (r.ft_left, r.ft_right), strict=True):
-            payload.doubles[0:3], payload.doubles[3:6] = rec.force, rec.torque
+        for d, rec in zip(self._ft, (r.ft_left, r.ft_right), strict=True):
+            d[0:3], d[3:6] = rec.force, rec.torque
         gt = r.ground_truth
         if self._gt is not None and gt is not None:
-            d = self._gt.doubles  # position, orientation, cov (36), linear, angular, cov (36)
+            d = self._gt
             d[0:3], d[3:7], d[43:46], d[46:49] = (
                 gt.p_world_base,
                 gt.quat_world_base,
@@ -107,8 +113,9 @@ _READ_COMMAND = cdr.JointCommandReader()
 def newest_valid_command(
     msgs: list[Any], validate: JointCommandValidator
 ) -> tuple[JointCommandRecord | None, list[str]]:
-    """The newest of `msgs` (walkman_msgs/JointCommand, or its CDR bytes) that validates, and why
-    the others failed.
+    """The newest of `msgs` (walkman_msgs/JointCommand, or its CDR bytes) that validates.
+
+    Also why the others failed.
 
     Args:
         msgs: commands in arrival order.

@@ -45,7 +45,7 @@ def ensure_imu_sensors(spec: mujoco.MjSpec) -> None:
 
 
 def _site(model: mujoco.MjModel, name: str) -> int:
-    site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, name)
+    site: int = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, name)
     if site < 0:
         raise ConfigError(
             f"the model has no site {name!r}; sites: "
@@ -131,7 +131,10 @@ class SensorModel:
         """cfrc_ext[body] minus the xfrc_applied push on it (applied at the body's CoM)."""
         push = data.xfrc_applied[body]
         arm = data.xipos[body] - data.subtree_com[root]
-        return data.cfrc_ext[body] - np.concatenate([push[3:] + np.cross(arm, push[:3]), push[:3]])
+        wrench: np.ndarray = data.cfrc_ext[body] - np.concatenate(
+            [push[3:] + np.cross(arm, push[:3]), push[:3]]
+        )
+        return wrench
 
     def contact_wrenches(self, model: mujoco.MjModel, data: mujoco.MjData, out: np.ndarray) -> None:
         """The reference computation of `foot_wrenches`, contact by contact (same call timing).
@@ -170,4 +173,5 @@ _SIDE_COLUMN = np.array([[0], [1]])  # records.LEFT, records.RIGHT
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Row-wise cross product of (k, 3) arrays (several times cheaper than np.cross for small k)."""
-    return a[:, _I1] * b[:, _I2] - a[:, _I2] * b[:, _I1]
+    c: np.ndarray = a[:, _I1] * b[:, _I2] - a[:, _I2] * b[:, _I1]
+    return c

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import struct
+
 import numpy as np
 import pytest
 from geometry_msgs.msg import WrenchStamped
@@ -74,15 +76,15 @@ def test_joint_command_reader_and_stamp_helpers_match() -> None:
     buffer = bytearray(data)
     cdr.set_stamp(buffer, 7_000_000_001)
     assert cdr.stamp_ns(bytes(buffer)) == 7_000_000_001
-    offsets = cdr.JointCommandReader().offsets(data)
-    assert [n for _, n in offsets] == [3] * 5
-    np.testing.assert_array_equal(np.frombuffer(data, "<f8", 3, offsets[3][0]), m.kp)
+    big = b"\x00\x00\x00\x00" + struct.pack(">iI", 2, 5)  # CDR_BE: the stamp still reads
+    assert cdr.stamp_ns(big) == 2_000_000_005
+    assert cdr.stamp_seconds(big) == 2 + 5 / 1e9
 
 
 def test_the_command_writer_serializes_as_rclpy_does() -> None:
     pytest.importorskip("walkman_msgs.msg")
-    from walkman_locomotion.nodes.common import CommandWriter
     from walkman_msgs_py.records import JointCommandRecord
+    from walkman_msgs_py.wire import CommandWriter
 
     rng = np.random.default_rng(4)
     write = CommandWriter()

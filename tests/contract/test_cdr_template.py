@@ -129,8 +129,10 @@ def test_write_rejects_a_wrong_number_of_values() -> None:
 
 
 def test_transport_padding_is_read_by_the_template_not_by_rclpy() -> None:
-    """Fast DDS delivers a 294-byte EstimatedState as 296 (padded to 4): the template reads it
-    (read exactly, every estimate fell back to rclpy, ~0.3 ms of CPU a message)."""
+    """Fast DDS delivers a 294-byte EstimatedState as 296 (padded to 4): the template reads it.
+
+    A template that required the exact size would send every estimate to rclpy's slow decoder.
+    """
     wire = EstimatedStateWire()
     est = r.EstimatedStateRecord(
         3.25, _pose(), *[rng.normal(size=3) for _ in range(4)], (_pose(), _pose()), (True, False)

@@ -32,7 +32,7 @@ def _equal(a: object, b: object) -> bool:
     if isinstance(a, np.ndarray):
         return np.array_equal(a, np.asarray(b))
     if isinstance(a, (tuple, list)):
-        return len(a) == len(b) and all(_equal(x, y) for x, y in zip(a, b))
+        return len(a) == len(b) and all(_equal(x, y) for x, y in zip(a, b, strict=True))
     return a == b
 
 

@@ -94,7 +94,8 @@ def test_readme_shows_build_and_mounted_run() -> None:
     readme = (ROOT / "docker" / "README.md").read_text()
     assert "docker build" in readme and "-f docker/Dockerfile" in readme
     assert re.search(
-        r"docker run --rm -v \S+:/opt/walkman/runs walkman run scenarios/\S+\.yaml --out /opt/walkman/runs/",
+        r"docker run --rm -v \S+:/opt/walkman/runs walkman run scenarios/\S+\.yaml"
+        r" --out /opt/walkman/runs/",
         readme,
     )
 
@@ -103,11 +104,31 @@ def test_ci_runs_make_test() -> None:
     text = (ROOT / ".ci" / "run").read_text()
     assert text.startswith("#!/usr/bin/env bash") or text.startswith("#!/bin/bash")
     assert "set -euo pipefail" in text
-    assert re.search(r"^\s*make\b.*\btest\b", text, re.M)
+    assert re.search(r"^\s*(stage\s+\S+\s+)?make\b.*\btest\b", text, re.M)
+
+
+def test_ci_lints_and_type_checks_before_the_tests() -> None:
+    """.ci/run: set-up, `ruff check .`, `ruff format --check .`, `mypy`, then `make test`."""
+    text = (ROOT / ".ci" / "run").read_text()
+    name = r"^\s*stage\s+(\"[^\"]*\"|\S+)\s+"
+    order = [
+        name + r"make\s+venv\s*$",
+        name + r"\S*ruff\s+check\s+\.",
+        name + r"\S*ruff\s+format\s+--check\s+\.",
+        name + r"\S*mypy\s*$",
+        name + r"make\s+test\b",
+    ]
+    positions = []
+    for pattern in order:
+        match = re.search(pattern, text, re.M)
+        assert match, f".ci/run has no stage matching {pattern}"
+        positions.append(match.start())
+    assert positions == sorted(positions), "the stages are out of order"
+    assert 'echo "ci: == $name' in text, "each stage prints its name and time"
 
 
 def test_image_has_what_the_readme_says_a_machine_needs() -> None:
-    """The README's prerequisites line, tool by tool, is what the image installs (or is built on)."""
+    """The README's prerequisites line, tool by tool, is what the image installs (or builds on)."""
     readme = (ROOT / "README.md").read_text()
     need = re.search(r"^Needs Python (3\.\d+)[^,]*, (.+?)(?:; nothing else|\.$)", readme, re.M)
     assert need, "README must say what a machine needs: 'Needs Python 3.X ..., <tools>'"

@@ -1,4 +1,4 @@
-"""docs/interfaces.md shows the topic table of walkman_msgs_py.topics and every walkman_msgs message."""
+"""docs/interfaces.md shows the topic table of `walkman_msgs_py.topics` and every message type."""
 
 from __future__ import annotations
 

@@ -1,9 +1,9 @@
 """`walkman replay` over real DDS: record a synthetic run, replay it while recording again, compare.
 
 Processes: a synthetic publisher (this file, `publish`), the project's recorder node, the replay
-CLI, and a wall-clock recorder (this file, `wallrec`: log time = the middleware's receive time, like
-rosbag2) that measures the replay's timing. Each test uses its own ROS domain (ids 101..232, locked);
-the ones judging timing talk over UDP loopback, without shared memory (`loopback_group`).
+CLI, and a wall-clock recorder (this file, `wallrec`: log time = the middleware's receive time,
+like rosbag2) that measures the replay's timing. Each test uses its own ROS domain (ids 101..232,
+locked); the ones judging timing talk over UDP loopback, without shared memory (`loopback_group`).
 
 Run as a script, this file is one of the helper processes:
     python test_replay.py publish --rate 500 --duration 2
@@ -325,7 +325,7 @@ class Attempt:
 
     @property
     def starved(self) -> bool:
-        """Every core busy or a tenth stolen, or the replay said it was CPU-bound (replay.py)."""
+        """Every core busy or a tenth stolen, or the replay said it was CPU-bound (tools/replay)."""
         return (self.cpu is not None and self.cpu.starved) or CPU_BOUND_NOTICE in self.log
 
     def __str__(self) -> str:
@@ -377,9 +377,9 @@ def check_timing(
 
 
 def clock_value(raw: mcap_io.RawMessage) -> float:
-    from walkman_locomotion.tools.replay import clock_ns
+    from walkman_msgs_py.cdr import stamp_ns
 
-    return clock_ns(raw.data) * 1e-9
+    return stamp_ns(raw.data) * 1e-9
 
 
 # ---------------------------------------------------------------- tests

@@ -33,6 +33,7 @@ from test_replay import (  # noqa: F401 - group: the fixture (private ROS domain
 
 from walkman_locomotion.orchestrator.processes import NodeSpec
 from walkman_locomotion.recording import mcap_io
+from walkman_msgs_py.time import message_stamp_nanoseconds
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow]
 
@@ -108,7 +109,10 @@ def _mcap_of(bag: Path) -> Path:
     return path
 
 
-def test_replays_a_bag_written_by_rosbags(group, tmp_path: Path) -> None:
+def test_replays_a_bag_written_by_rosbags(
+    group,  # noqa: F811 - the pytest fixture imported from test_replay
+    tmp_path: Path,
+) -> None:
     seconds = 1.5
     written = write_bag(tmp_path / "bag", seconds)
     path = _mcap_of(tmp_path / "bag")
@@ -131,7 +135,7 @@ def test_replays_a_bag_written_by_rosbags(group, tmp_path: Path) -> None:
         assert recorder.stop() == 0 and wallrec.stop() == 0
         # Delivery now and then stalls ~334 ms on this VM (a sample repaired late; the replay's
         # own publish calls were quick): the pacing is judged on a second replay then.
-        clocks = [mcap_io.stamp_ns(m) for _, m in mcap_io.iter_decoded(again, ["/clock"])]
+        clocks = [message_stamp_nanoseconds(m) for _, m in mcap_io.iter_decoded(again, ["/clock"])]
         expected = (np.array(clocks) - clocks[0]) * 1e-9
         measured = np.array([m.log_time for m in by_topic(wall)["/clock"]]) * 1e-9
         on_pace = len(measured) == len(expected) and abs(pace(expected, measured) - 1.0) <= 0.05
@@ -163,7 +167,7 @@ def test_replays_a_bag_written_by_rosbags(group, tmp_path: Path) -> None:
         np.testing.assert_array_equal(np.asarray(got.effort), sent.effort)
     for (_, sent), got in zip(written["/cmd_vel"], decoded["/cmd_vel"], strict=True):
         assert (got.linear.x, got.angular.z) == (sent.linear.x, sent.angular.z)
-    clocks = [mcap_io.stamp_ns(m) for m in decoded["/clock"]]
+    clocks = [message_stamp_nanoseconds(m) for m in decoded["/clock"]]
     assert clocks == [round((T0 + k / RATE) * 1e9) for k in range(n)]
     # the project's recorder stamps by the replayed clock: its log times are the sim times
     assert [m.log_time for m in by_topic(again)["/joint_states"]] == clocks
@@ -175,7 +179,10 @@ def test_replays_a_bag_written_by_rosbags(group, tmp_path: Path) -> None:
     assert slope == pytest.approx(1.0, abs=0.05), f"replayed at {1 / slope:.2f}x the bag's pace"
 
 
-def test_loop_replays_the_whole_file_again_until_interrupted(group, tmp_path: Path) -> None:
+def test_loop_replays_the_whole_file_again_until_interrupted(
+    group,  # noqa: F811 - the pytest fixture imported from test_replay
+    tmp_path: Path,
+) -> None:
     seconds = 0.5
     written = write_bag(tmp_path / "bag", seconds)
     path = _mcap_of(tmp_path / "bag")
@@ -214,7 +221,9 @@ def test_loop_replays_the_whole_file_again_until_interrupted(group, tmp_path: Pa
         got = [m.data for m in received[topic]][: passes * len(per_pass)]
         assert same_payloads(got, per_pass * passes), topic
     # /clock starts over at each pass; each pass is paced like the bag (not published at once)
-    clock = np.array([mcap_io.stamp_ns(m) for _, m in mcap_io.iter_decoded(wall, ["/clock"])])
+    clock = np.array(
+        [message_stamp_nanoseconds(m) for _, m in mcap_io.iter_decoded(wall, ["/clock"])]
+    )
     starts = np.flatnonzero(np.diff(clock) < 0) + 1
     assert len(starts) >= passes - 1 and np.all(clock[starts] == clock[0])
     arrival = np.array([m.log_time for m in received["/clock"]]) * 1e-9

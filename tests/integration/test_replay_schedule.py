@@ -9,7 +9,8 @@ from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
 
 from walkman_locomotion.recording.mcap_io import RawMessage
-from walkman_locomotion.tools.replay import ReplayOptions, clock_ns, schedule
+from walkman_locomotion.tools.replay import ReplayOptions, schedule
+from walkman_msgs_py.cdr import stamp_ns
 from walkman_msgs_py.time import seconds_to_stamp
 
 
@@ -27,12 +28,12 @@ def other(topic: str, log_time: int) -> RawMessage:
     return RawMessage(topic, "std_msgs/msg/String", log_time, log_time, b"\x00\x01\x00\x00")
 
 
-def test_clock_ns_reads_both_cdr_endiannesses() -> None:
+def test_stamp_ns_reads_both_cdr_endiannesses() -> None:
     assert (
-        clock_ns(serialize_message(Clock(clock=seconds_to_stamp(12.345678901)))) == 12_345_678_901
+        stamp_ns(serialize_message(Clock(clock=seconds_to_stamp(12.345678901)))) == 12_345_678_901
     )
     big_endian = b"\x00\x00\x00\x00" + struct.pack(">iI", 7, 250)
-    assert clock_ns(big_endian) == 7_000_000_250
+    assert stamp_ns(big_endian) == 7_000_000_250
 
 
 def test_log_timeline_is_relative_to_the_first_message() -> None:

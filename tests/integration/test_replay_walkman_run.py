@@ -35,6 +35,7 @@ from test_replay import (  # noqa: F401 - loopback_group: the fixture (private R
 
 from walkman_locomotion.orchestrator.processes import NodeSpec
 from walkman_locomotion.recording import mcap_io
+from walkman_msgs_py.time import message_stamp_nanoseconds
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow]
 
@@ -56,14 +57,14 @@ def stand_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 def test_a_walkman_run_replays_into_the_same_recording(
     stand_run: Path,
-    loopback_group,
-    tmp_path: Path,  # noqa: F811
+    loopback_group,  # noqa: F811 - the pytest fixture imported from test_replay
+    tmp_path: Path,
 ) -> None:
     group = loopback_group
     original = by_topic(stand_run)
     topics = sorted(original)
     sent_clock = np.array(
-        [mcap_io.stamp_ns(m) for _, m in mcap_io.iter_decoded(stand_run, ["/clock"])]
+        [message_stamp_nanoseconds(m) for _, m in mcap_io.iter_decoded(stand_run, ["/clock"])]
     )
 
     def replay_once(attempt: int) -> tuple[np.ndarray, str]:
@@ -112,7 +113,9 @@ def test_a_walkman_run_replays_into_the_same_recording(
             ]
         assert len(original["/joint_command"]) >= 1000  # a real 1 kHz run, every tick answered
 
-        clock = np.array([mcap_io.stamp_ns(m) for _, m in mcap_io.iter_decoded(wall, ["/clock"])])
+        clock = np.array(
+            [message_stamp_nanoseconds(m) for _, m in mcap_io.iter_decoded(wall, ["/clock"])]
+        )
         np.testing.assert_array_equal(clock, sent_clock)
         arrival = np.array([m.log_time for m in by_topic(wall)["/clock"]]) * 1e-9
         errors = timing_errors((clock - clock[0]) * 1e-9, arrival - arrival[0])

@@ -32,6 +32,7 @@ from test_replay import (
 from walkman_locomotion.orchestrator.processes import NodeSpec, ProcessGroup
 from walkman_locomotion.recording import mcap_io
 from walkman_locomotion.tools import rerun
+from walkman_msgs_py.time import message_stamp_nanoseconds
 
 OUTPUT = "/scaled_joint_states"
 KEY = "test_rerun"
@@ -47,7 +48,7 @@ def gain_node_main() -> None:
     from rclpy.node import Node
     from sensor_msgs.msg import JointState
 
-    from walkman_locomotion.nodes.common import run_node
+    from walkman_locomotion.nodes.runtime import run_node
     from walkman_msgs_py import topics
     from walkman_msgs_py.qos import make_subscription, qos_for
 
@@ -246,14 +247,16 @@ def test_rerun_with_double_gain_doubles_outputs(
         assert [m.data for m in merged[topic]] == [m.data for m in messages], topic
     new_topic = "/rerun" + OUTPUT
     assert set(merged) == set(recorded) | {new_topic}  # nothing but the new outputs was added
-    old = {mcap_io.stamp_ns(m): m for _, m in mcap_io.iter_decoded(original, [OUTPUT])}
+    old = {message_stamp_nanoseconds(m): m for _, m in mcap_io.iter_decoded(original, [OUTPUT])}
     new = [m for _, m in mcap_io.iter_decoded(out, [new_topic])]
     if mode:
         assert len(new) == n  # lockstep: every tick answered
         assert f"mode: lockstep on {OUTPUT}" in printed
     else:
         assert len(new) >= 0.5 * n  # timed at rate 1: an overloaded machine drops some
-    pairs = [(old[mcap_io.stamp_ns(m)], m) for m in new if mcap_io.stamp_ns(m) in old]
+    pairs = [
+        (old[message_stamp_nanoseconds(m)], m) for m in new if message_stamp_nanoseconds(m) in old
+    ]
     assert len(pairs) >= 0.5 * n
     for o, m in pairs:
         assert list(m.position) == [2.0 * x for x in o.position]

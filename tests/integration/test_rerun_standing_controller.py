@@ -22,6 +22,7 @@ import yaml
 from walkman_locomotion.control.standing_controller import StandingConfig
 from walkman_locomotion.recording import mcap_io
 from walkman_locomotion.tools import rerun
+from walkman_msgs_py.time import message_stamp_nanoseconds
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow]
 
@@ -69,14 +70,17 @@ def test_rerun_standing_controller_with_double_kp(stand_run: Path, tmp_path: Pat
     assert done.returncode == 0, printed[-4000:]
     assert f"mode: lockstep on {TOPIC}" in printed, printed[-4000:]
 
-    old = {mcap_io.stamp_ns(m): m for _, m in mcap_io.iter_decoded(original, [TOPIC])}
+    old = {message_stamp_nanoseconds(m): m for _, m in mcap_io.iter_decoded(original, [TOPIC])}
     new = [m for _, m in mcap_io.iter_decoded(out, [NEW_TOPIC])]
-    states = {mcap_io.stamp_ns(m): m for _, m in mcap_io.iter_decoded(original, ["/joint_states"])}
+    states = {
+        message_stamp_nanoseconds(m): m
+        for _, m in mcap_io.iter_decoded(original, ["/joint_states"])
+    }
     assert len(old) >= 990  # 1 s at 1 kHz
     assert len(new) == len(old)  # lockstep: the re-run answered every recorded state once
     pd_ratio = []
     for m in new:
-        o = old[mcap_io.stamp_ns(m)]  # matched by stamp: the same tick
+        o = old[message_stamp_nanoseconds(m)]  # matched by stamp: the same tick
         assert list(m.name) == list(o.name)
         np.testing.assert_array_equal(np.asarray(m.kp), KP_NEW)
         np.testing.assert_array_equal(np.asarray(o.kp), KP_RUN)
@@ -85,7 +89,7 @@ def test_rerun_standing_controller_with_double_kp(stand_run: Path, tmp_path: Pat
         np.testing.assert_array_equal(np.asarray(m.velocity), np.asarray(o.velocity))
         # the same sensors in -> the same gravity feed-forward (Pinocchio, deterministic)
         np.testing.assert_allclose(np.asarray(m.effort), np.asarray(o.effort), atol=1e-9)
-        state = states[mcap_io.stamp_ns(m)]
+        state = states[message_stamp_nanoseconds(m)]
         order = [list(state.name).index(n) for n in m.name]
         error = np.asarray(m.position) - np.asarray(state.position)[order]
         pd_new, pd_old = np.asarray(m.kp) * error, np.asarray(o.kp) * error

@@ -1,4 +1,4 @@
-"""Run a scenario through the real CLI (every node its own process over DDS) and load its summary."""
+"""Run a scenario through the real CLI (each node its own process over DDS), load its summary."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ import pytest
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 
-WALL_LIMIT = 3000.0  # [s] per scenario run: CI machines ran the walking graph at RTF 0.01-0.03
+WALL_LIMIT = 3000.0  # [s] per scenario run: generous, for slow, heavily loaded CI machines
 
 
 def run_scenario_cli(
@@ -62,8 +62,8 @@ def scenario_runs(tmp_path_factory: pytest.TempPathFactory):  # noqa: ANN201
     The first request starts every planned scenario (the collected tests' `name` parameters), JOBS
     at a time (environment variable WALKMAN_TEST_SCENARIO_JOBS, default 2): they are lockstep
     runs, the same whatever the machine's load (test_walking_scenarios checks it), and one graph
-    leaves the 2 cores idle in its DDS round trips: turn_in_place and footstep_plan took 63 s
-    together, 77 s one after the other, with the same criteria values to the bit (2026-12-22).
+    leaves the cores idle in its DDS round trips, so two at a time finish sooner than one after
+    the other.
 
     `get(name)` -> (exit code, summary, output tail); `get.folder(name)`: the run's folder.
     """
@@ -100,7 +100,8 @@ def failing():
 def failed_criteria(summary: dict) -> list[str]:
     """One line per failing criterion (or the fall), for assertion messages."""
     lines = [
-        f"{c['metric']} {c.get('args', {})} = {c.get('value')} (min {c.get('min')}, max {c.get('max')})"
+        f"{c['metric']} {c.get('args', {})} = {c.get('value')} "
+        f"(min {c.get('min')}, max {c.get('max')})"
         f"{' error: ' + c['error'] if c.get('error') else ''}"
         for c in summary.get("criteria", [])
         if not c.get("passed")

@@ -1,8 +1,9 @@
-"""Issue 5 on a real walk: the walk_forward recording is Foxglove-ready and plots as the thesis' figures.
+"""A real walk's recording is Foxglove-ready and plots as the thesis' figures.
 
-Whatever the walk's own criteria say, its run.mcap (read by rosbags, an independent reader) must hold
-the footstep plan as one CUBE marker per planned step at the step's pose, the MPC's planned CoM path
-as a LINE_STRIP, /tf, and `walkman plot` must draw the walking figures (Fig 3-9, 3-11, 3-13, 5-12).
+Whatever the walk's own criteria say, walk_forward's run.mcap (read by rosbags, an independent
+reader) must hold the footstep plan as one CUBE marker per planned step at the step's pose, the
+MPC's planned CoM path as a LINE_STRIP, /tf, and `walkman plot` must draw the walking figures
+(Fig 3-9, 3-11, 3-13, 5-12).
 """
 
 from __future__ import annotations
@@ -63,7 +64,7 @@ def test_each_planned_step_is_a_cube_at_its_pose(decoded: dict) -> None:
     assert steps, "every recorded plan is empty"
     live = {i: m for i, m in cubes.items() if m.action == ADD}
     assert len(live) >= 1
-    for i, m in live.items():
+    for m in live.values():
         assert m.type == CUBE and m.header.frame_id == "odom"
         assert m.scale.x > 0.2 and m.scale.y > 0.01  # the foot box, not a point
     # Some plan put each cube where its step is: the cube's centre lies within half a foot of it.

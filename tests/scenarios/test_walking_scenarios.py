@@ -1,15 +1,14 @@
-"""Issue 4 end to end: WALK-MAN walks on /cmd_vel and footstep plans (thesis §3.2) in MuJoCo.
+"""WALK-MAN walks on /cmd_vel and footstep plans (thesis §3.2) in MuJoCo, end to end.
 
 Every walking scenario runs through `walkman run` (each node its own process over DDS: sim bridge,
 wbc, footstep_planner, mpc_planner, scenario, recorder) and its criteria are measured on run.mcap:
 ground-truth travel and heading, touch-downs against their commands, the measured ZMP in the support
-polygon, no foot slip or spin, rejected / clamped input in the planner's log. bad_commands runs
+polygon, no foot slip or spin, rejected / clamped input counted by the planner. bad_commands runs
 (once) with NaN and infinite /cmd_vel values injected too (a scenario file cannot hold them). The
 planners are in the lockstep, so a run is the same on any machine, loaded or not (checked by a
 short walk against the whole walk_forward run). blind_step_up climbs a 5 cm platform the planners
 do not know (early touch-downs), blind_step climbs it and steps down from it (late touch-downs).
-Wall time on the 2-core development machine: 30-60 s per scenario (RTF ~0.5); ~7 min for this
-file.
+The tests read summary.json and run.mcap only.
 """
 
 from __future__ import annotations
@@ -27,6 +26,7 @@ from rosbags.highlevel import AnyReader
 from walkman_locomotion.orchestrator.progress import Console
 from walkman_locomotion.orchestrator.registry import NODE_MODULES, NodeEntry
 from walkman_locomotion.orchestrator.run import run_scenario
+from walkman_locomotion.recording.run_reader import RunRecording
 from walkman_locomotion.scenario import load_scenario
 from walkman_locomotion.scenario.schema import Criterion
 
@@ -49,8 +49,10 @@ SCENARIOS = [
 
 @pytest.fixture(scope="session")
 def walking_runs(scenario_runs):
-    """Each walking scenario once per session, through the CLI (conftest's cache: test_walk_recording
-    reads the same walk_forward run)."""
+    """Each walking scenario once per session, through the CLI.
+
+    conftest's cache: test_walk_recording reads the same walk_forward run.
+    """
     return scenario_runs
 
 
@@ -95,30 +97,22 @@ def test_two_lockstep_walks_give_the_same_joint_states(
     for folder in (whole, tmp_path / "run"):
         t, q = _joint_positions(folder / "run.mcap")
         runs.append((t[t <= 4.0 * 1e9], q[t <= 4.0 * 1e9]))
-        log = (folder / "logs" / "wbc.log").read_text().splitlines()
-        fallbacks = [
-            line
-            for line in log
-            if "no reference for the estimate" in line
-            and float(line.split("t=")[1].split(":")[0]) <= 4.0
-        ]
-        assert not fallbacks, fallbacks  # no wall-clock fallback was taken
     (ta, qa), (tb, qb) = runs
     common = np.intersect1d(ta, tb)  # tick 0 can be missed by a late-matching recorder
     assert common.size >= 3990
     ia, ib = np.searchsorted(ta, common), np.searchsorted(tb, common)
-    # Not bit-equal: proxsuite 0.8.0 (wbc and MPC QPs) returns results differing in the last bit
-    # between solver objects given identical data (measured 2e-16 after 4 s here); a tick of
-    # reference lag, as without the lockstep, changes the joints by ~1e-4 rad.
+    # Not bit-equal: proxsuite 0.8.0 (wbc and MPC QPs) returns results differing in the last bits
+    # between solver objects given identical data. A wall-clock fallback of the wbc (a reference
+    # taken a tick late, as without the lockstep) changes the joints by orders of magnitude more
+    # than this bound, so the comparison also shows that none was taken.
     np.testing.assert_allclose(qa[ia], qb[ib], rtol=0.0, atol=1e-9)
 
 
 # Criteria a scenario is known to miss, each tested apart (xfail) so the rest stay checked.
 KNOWN_MISSES = {
     # In the step-down's 2.5 kN touch-down the QP puts the new foot's CoP at its front-inner
-    # corner bound and the sole rocks onto its toe for ~3 ms: the measured CoP leaves the sole by
-    # 1.02 mm. The converged QP does so in both forms (null space, or full at eps_abs 1e-7); the
-    # full form at eps_abs 1e-6 stopped short of convergence and gave 0.89 mm.
+    # corner bound and the sole rocks onto its toe: the measured CoP leaves the sole by slightly
+    # more than the 1 mm allowed, with the QP converged in either form (null space or full).
     "blind_step": ("cop_outside_sole",),
 }
 
@@ -158,19 +152,38 @@ def test_walk_forward_travels_and_stops(walking_runs) -> None:
     assert travel["passed"] and steps["passed"]
 
 
-def test_blind_step_up_meets_the_platform_early_and_says_so(walking_runs) -> None:
+def _early_touchdowns(path: pathlib.Path) -> dict[tuple[str, float], float]:
+    """(side, t) -> s ahead of the schedule, for each sole found in contact before it was due.
+
+    A touch-down is a rising edge of the wbc's measured contact (/wbc/diagnostics, F/T based); it
+    is early when the latest /wbc/reference still schedules that sole in the air, by the time left
+    until the reference's contact change.
+    """
+    recording = RunRecording(path)
+    references = recording.messages("/wbc/reference")
+    stamps = np.array([t for t, _ in references])
+    early: dict[tuple[str, float], float] = {}
+    previous = (True, True)
+    for t, m in recording.messages("/wbc/diagnostics"):
+        contact = (m.left_contact, m.right_contact)
+        for side, name in enumerate(("left", "right")):
+            if not contact[side] or previous[side]:
+                continue
+            i = int(np.searchsorted(stamps, t, side="right")) - 1
+            t_ref, ref = references[i]
+            if not (ref.left_contact, ref.right_contact)[side]:
+                early[(name, t)] = ref.contact_change_in - (t - t_ref)
+        previous = contact
+    return early
+
+
+def test_blind_step_up_meets_the_platform_early(walking_runs) -> None:
     """The planners think the ground is flat: the first up-step (left, lift-off at 5.0 s, touch-down
-    due at 6.45 s) meets the 5 cm platform a quarter of a second early; the wbc logs it and takes
-    the foot as a contact (early_touchdown). Every other sole lands within a few ticks of its
-    schedule: the flat steps, and the second up-step, planned on the landed first (§3.3.1)."""
+    due at 6.45 s) meets the 5 cm platform a quarter of a second early; the wbc takes the foot as a
+    contact (early_touchdown). Every other sole lands within a few ticks of its schedule: the flat
+    steps, and the second up-step, planned on the landed first (§3.3.1)."""
     walking_runs("blind_step_up")
-    log = (walking_runs.folder("blind_step_up") / "logs" / "wbc.log").read_text()
-    early = {}  # (side, t) -> s ahead of the schedule
-    for line in log.splitlines():
-        if "touched down" in line:
-            t = float(line.split("t=")[1].split(":")[0])
-            side = "left" if "left sole" in line else "right"
-            early[(side, t)] = float(line.split("touched down ")[1].split(" s")[0])
+    early = _early_touchdowns(walking_runs.folder("blind_step_up") / "run.mcap")
     up = {k: v for k, v in early.items() if k[0] == "left" and 5.0 < k[1] < 6.45}
     assert len(up) == 1 and 0.15 < next(iter(up.values())) < 0.45, early
     assert all(v < 0.06 for k, v in early.items() if k not in up), early
@@ -182,7 +195,7 @@ def test_bad_commands_rejects_nan_and_infinite_velocities(
     """bad_commands with NaN / inf /cmd_vel values injected mid-walk: each rejected with a log.
 
     Every criterion of scenarios/bad_commands.yaml is checked on this run too: it stands for the
-    plain run of the file (which would take another ~40 s of CI).
+    plain run of the file (which would be a second bad_commands run in CI).
     """
     path = os.pathsep.join(filter(None, [str(NODES_DIR), os.environ.get("PYTHONPATH")]))
     monkeypatch.setenv("PYTHONPATH", path)

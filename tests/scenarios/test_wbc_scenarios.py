@@ -1,7 +1,8 @@
-"""Issue 3 end to end: the whole-body QP node balances WALK-MAN in MuJoCo, judged on the recording.
+"""The whole-body QP node balances WALK-MAN in MuJoCo, end to end, judged on the recording.
 
-Each scenario's criteria (scenarios/*.yaml) are computed from run.mcap: CoP of each loaded foot in its
-sole, |f_t| <= mu f_z, torques within limits, no foot lift or slip, plus the scenario's own ones.
+Each scenario's criteria (scenarios/*.yaml) are computed from run.mcap: CoP of each loaded foot in
+its sole, |f_t| <= mu f_z, torques within limits, no foot lift or slip, plus the scenario's own
+ones.
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ def test_scenario_passes(name: str, scenario_runs, failing) -> None:
 
 
 def test_shoulders_move_to_balance(scenario_runs) -> None:
-    """§5.3.2: with low shoulder weights the arms take part in the balance (peak excursion reported)."""
+    """§5.3.2: with low shoulder weights the arms take part in the balance (peak excursion)."""
     _, summary, _ = scenario_runs("balance_with_arms")
     excursion = [c for c in summary["criteria"] if c["metric"] == "joint_excursion"]
     assert excursion and excursion[0]["value"] is not None and excursion[0]["value"] >= 0.02

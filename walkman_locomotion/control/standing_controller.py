@@ -1,5 +1,6 @@
-"""The simplest controller that closes the loop: joint PD around the initial posture plus gravity
-compensation, using only encoders and the IMU.
+"""The simplest controller that closes the loop: joint PD about a posture, gravity compensation.
+
+It uses only encoders and the IMU.
 
 The feed-forward solves the static balance of the floating base in double support,
 
@@ -32,6 +33,7 @@ class StandingConfig:
     foot_size: tuple[float, ...] = (0.32, 0.16)  # [m] length, width
 
     def __post_init__(self) -> None:
+        """Reject negative gains."""
         if self.kp < 0 or self.kd < 0:
             raise ConfigError(f"kp={self.kp}, kd={self.kd}: gains must be >= 0")
         if len(self.foot_size) != 2 or min(self.foot_size) <= 0:
@@ -53,7 +55,7 @@ class StandingController:
         q_posture: np.ndarray,
         imu_to_base: pin.SE3 | None = None,
     ) -> None:
-        """Build from a free-flyer model, its joint names (model order) and the posture (n,) [rad]."""
+        """Build from a free-flyer model, its joint names (model order), the posture (n,) [rad]."""
         data = model.createData()
         sole_ids = tuple(model.getFrameId(f) for f in ("l_sole", "r_sole"))
         rot_imu_base = np.eye(3) if imu_to_base is None else imu_to_base.rotation
@@ -73,11 +75,12 @@ class StandingController:
             [pin.getFrameJacobian(self.model, self._data, f, pin.LOCAL) for f in self._soles]
         )
         A = jac[:, :6].T  # noqa: N806 - (6, 12), full row rank with both soles
-        try:  # minimum norm: lambda = A^T (A A^T)^-1 g_b, a 6x6 solve (~8x faster than lstsq's SVD)
+        try:  # minimum norm: lambda = A^T (A A^T)^-1 g_b, a 6x6 solve (cheaper than lstsq's SVD)
             lam = A.T @ np.linalg.solve(A @ A.T, g[:6])
         except np.linalg.LinAlgError:
             lam = np.linalg.lstsq(A, g[:6], rcond=None)[0]
-        return g[6:] - jac[:, 6:].T @ lam
+        result: np.ndarray = g[6:] - jac[:, 6:].T @ lam
+        return result
 
     def step(self, readings: SensorReadings) -> JointCommandRecord:
         """Command for one tick, answering the readings' stamp, joints in the message's order."""

@@ -27,21 +27,11 @@ from walkman_locomotion.estimation.contact_state import ContactDetector
 from walkman_locomotion.exceptions import EstimationError
 from walkman_locomotion.model.robot_model import WORLD_ALIGNED, RobotModel
 from walkman_msgs_py import frames
+from walkman_msgs_py.frames import matrix_to_quat_xyzw, quat_xyzw_to_matrix
 from walkman_msgs_py.records import EstimatedStateRecord, Pose, SensorReadings, WrenchRecord
 from walkman_msgs_py.validation import reorder
 
 _ZERO3 = np.zeros(3)
-
-
-def quat_xyzw_to_matrix(quat: np.ndarray) -> np.ndarray:
-    """Rotation matrix (3, 3) of a quaternion in xyzw order (normalised first)."""
-    return pin.Quaternion(np.asarray(quat, dtype=float)).normalized().toRotationMatrix()
-
-
-def matrix_to_quat_xyzw(R: np.ndarray) -> np.ndarray:  # noqa: N803
-    """Quaternion xyzw of a rotation matrix."""
-    quat = pin.Quaternion(R)  # keep it alive: coeffs() does not own its memory
-    return np.array(quat.coeffs())
 
 
 class BaseState:
@@ -77,6 +67,7 @@ class BaseState:
     def record(self) -> EstimatedStateRecord:
         """The state as an EstimatedStateRecord (odom)."""
         if self._record is None:
+            # __init__ took a make_record whenever it took no record
             self._record = self._make_record()  # type: ignore[misc]
         return self._record
 
@@ -158,7 +149,8 @@ class BaseStateEstimator:
 
     def sole_wrench(self, side: int, ft: WrenchRecord) -> np.ndarray:
         """The F/T wrench moved to the sole frame and origin, (6,) [f; m]."""
-        return self._X_sole_ft[side] @ np.concatenate((ft.force, ft.torque))
+        wrench: np.ndarray = self._X_sole_ft[side] @ np.concatenate((ft.force, ft.torque))
+        return wrench
 
     def joints(self, readings: SensorReadings) -> tuple[np.ndarray, np.ndarray]:
         """Joint positions and velocities in model order."""
@@ -180,6 +172,42 @@ class BaseStateEstimator:
             ContractError: joints missing from the readings.
         """
         q_j, v_j = self.joints(readings)
+        raw = self._sensor_vector(readings, q_j, v_j)
+        n = len(q_j)
+        wrenches = self._X_feet.dot(raw[2 * n + 7 :]).reshape(2, 6)
+        contact = self.contacts.update((float(wrenches[0, 2]), float(wrenches[1, 2])))
+        if self.config.use_ground_truth:
+            return self._from_ground_truth(readings, q_j, v_j, contact, wrenches)
+        # base orientation: q_world_base = q_world_imu q_imu_base (one quaternion product)
+        quat_base = pin.Quaternion(raw[2 * n : 2 * n + 4]).normalized() * self._quat_imu_base
+        R = quat_base.toRotationMatrix()  # noqa: N806
+        robot, sole_ids = self.robot, self._sole_ids
+        # the configuration with the base at the odom origin first (its position is estimated below)
+        q0 = np.concatenate((_ZERO3, quat_base.coeffs(), q_j))
+        omega = self._R_base_imu.dot(raw[2 * n + 4 : 2 * n + 7])  # in base_link
+        v0 = np.concatenate((_ZERO3, omega, v_j))
+        model, data = robot.model, robot.data
+        pin.centerOfMass(model, data, q0, v0)  # forward kinematics (placements, velocities) + CoM
+        T_l = pin.updateFramePlacement(model, data, sole_ids[0])  # noqa: N806
+        T_r = pin.updateFramePlacement(model, data, sole_ids[1])  # noqa: N806
+        p, v_raw = self._leg_odometry(contact, T_l.translation, T_r.translation)
+        v_base = (
+            v_raw if self._alpha >= 1.0 else self._v_base + self._alpha * (v_raw - self._v_base)
+        )
+        self._p_base, self._v_base = p, v_base
+        q0[:3] = p
+        v0[:3] = R.T.dot(v_base)
+        record = self._odom_record(readings.t, q0, v_base, R.dot(omega), T_l, T_r, contact)
+        return BaseState(q0, v0, contact, wrenches, record)
+
+    def _sensor_vector(
+        self, readings: SensorReadings, q_j: np.ndarray, v_j: np.ndarray
+    ) -> np.ndarray:
+        """[q_j; v_j; quat_world_imu (xyzw); omega_imu; f_l; m_l; f_r; m_r], checked finite.
+
+        Raises:
+            EstimationError: a non-finite value, naming the sensors that carry one.
+        """
         imu = readings.imu
         lf, rf = readings.ft_left, readings.ft_right
         raw = np.concatenate(
@@ -198,24 +226,28 @@ class BaseStateEstimator:
             raise EstimationError(
                 f"non-finite sensor data at t={readings.t} in {bad}; expected finite numbers"
             )
-        n = len(q_j)
-        wrenches = self._X_feet.dot(raw[2 * n + 7 :]).reshape(2, 6)
-        contact = self.contacts.update((float(wrenches[0, 2]), float(wrenches[1, 2])))
-        if self.config.use_ground_truth:
-            return self._from_ground_truth(readings, q_j, v_j, contact, wrenches)
-        # base orientation: q_world_base = q_world_imu q_imu_base (one quaternion product)
-        quat_base = pin.Quaternion(raw[2 * n : 2 * n + 4]).normalized() * self._quat_imu_base
-        R = quat_base.toRotationMatrix()  # noqa: N806
-        robot, sole_ids, dt = self.robot, self._sole_ids, self.dt
-        # the configuration with the base at the odom origin first (its position is estimated below)
-        q0 = np.concatenate((_ZERO3, quat_base.coeffs(), q_j))
-        omega = self._R_base_imu.dot(raw[2 * n + 4 : 2 * n + 7])  # in base_link
-        v0 = np.concatenate((_ZERO3, omega, v_j))
-        model, data = robot.model, robot.data
-        pin.centerOfMass(model, data, q0, v0)  # forward kinematics (placements, velocities) + CoM
-        T_l = pin.updateFramePlacement(model, data, sole_ids[0])  # noqa: N806
-        T_r = pin.updateFramePlacement(model, data, sole_ids[1])  # noqa: N806
-        rel_l, rel_r = T_l.translation, T_r.translation  # R p^base_sole
+        return raw
+
+    def _leg_odometry(
+        self, contact: tuple[bool, bool], rel_l: np.ndarray, rel_r: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Base position in odom and its unfiltered velocity from the legs in contact.
+
+        p_base = p_anchor,i - R p^base_sole,i, v_base = -v_sole,i (the base-relative sole
+        velocity, world axes, with the base at rest), averaged over the soles in contact; a
+        change of contact set first re-anchors every sole in contact at its predicted
+        position; in flight, ballistic dead reckoning. The first call places odom's origin at
+        the soles' mean. Reads the forward kinematics of the current tick from the model data.
+
+        Args:
+            contact: (left, right) contact flags.
+            rel_l: R p^base_l_sole [m], (3,).
+            rel_r: R p^base_r_sole [m], (3,).
+
+        Returns:
+            p_base [m] (3,) and the raw v_base [m/s] (3,), both in odom.
+        """
+        model, data, sole_ids, dt = self.robot.model, self.robot.data, self._sole_ids, self.dt
         if not self._initialised:
             self._p_base = -0.5 * (rel_l + rel_r)
             self._v_base = np.zeros(3)
@@ -233,40 +265,58 @@ class BaseStateEstimator:
                     predicted + rel_r if contact[1] else None,
                 ]
             if contact[0] and contact[1]:
+                # both anchors are set: every sole in contact was anchored above
                 p = 0.5 * (anchors[0] + anchors[1] - rel_l - rel_r)  # type: ignore[operator]
                 v_raw = pin.getFrameVelocity(model, data, sole_ids[0], WORLD_ALIGNED).linear
                 v_raw += pin.getFrameVelocity(model, data, sole_ids[1], WORLD_ALIGNED).linear
                 v_raw *= -0.5
             else:
                 i = 0 if contact[0] else 1
-                p = anchors[i] - (rel_l if i == 0 else rel_r)  # type: ignore[operator]
+                p = anchors[i] - (rel_l if i == 0 else rel_r)
                 v_raw = -pin.getFrameVelocity(model, data, sole_ids[i], WORLD_ALIGNED).linear
         else:  # flight: ballistic dead reckoning
             self._anchors = [None, None]
-            v_raw = self._v_base + dt * robot.gravity
+            v_raw = self._v_base + dt * self.robot.gravity
             p = self._p_base + dt * v_raw
-        v_base = (
-            v_raw if self._alpha >= 1.0 else self._v_base + self._alpha * (v_raw - self._v_base)
-        )
-        self._p_base, self._v_base = p, v_base
-        q0[:3] = p
-        v0[:3] = R.T.dot(v_base)
-        quat = q0[3:7].copy()
+        return p, v_raw
+
+    def _odom_record(
+        self,
+        t: float,
+        q: np.ndarray,
+        v_base: np.ndarray,
+        omega_world: np.ndarray,
+        T_l: pin.SE3,  # noqa: N803
+        T_r: pin.SE3,  # noqa: N803
+        contact: tuple[bool, bool],
+    ) -> EstimatedStateRecord:
+        """The estimate as a record in odom: base pose and twist, CoM, sole poses, contacts.
+
+        Args:
+            t: stamp [s].
+            q: the estimated configuration (nq,), base position in odom.
+            v_base: base linear velocity in odom [m/s], (3,).
+            omega_world: base angular velocity in odom axes [rad/s], (3,).
+            T_l: left sole placement relative to the base position, world axes.
+            T_r: the same for the right sole.
+            contact: (left, right) contact flags.
+        """
+        p = q[:3]
+        data = self.robot.data
         sole_l = pin.SE3ToXYZQUAT(T_l)  # [p^base_sole (world axes); quat xyzw]
         sole_r = pin.SE3ToXYZQUAT(T_r)
         sole_l[:3] += p
         sole_r[:3] += p
-        record = EstimatedStateRecord(
-            readings.t,
-            Pose(p.copy(), quat),
+        return EstimatedStateRecord(
+            t,
+            Pose(p.copy(), q[3:7].copy()),
             v_base.copy(),
-            R.dot(omega),
+            omega_world,
             p + data.com[0],
             v_base + data.vcom[0],
             (Pose(sole_l[:3], sole_l[3:]), Pose(sole_r[:3], sole_r[3:])),
             contact,
         )
-        return BaseState(q0, v0, contact, wrenches, record)
 
     def _from_ground_truth(
         self,
@@ -307,4 +357,4 @@ class BaseStateEstimator:
         return BaseState(q, v, contact, wrenches, record)
 
 
-__all__ = ["BaseState", "BaseStateEstimator", "matrix_to_quat_xyzw", "quat_xyzw_to_matrix"]
+__all__ = ["BaseState", "BaseStateEstimator"]

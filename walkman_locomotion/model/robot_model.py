@@ -107,36 +107,43 @@ class RobotModel:
     @property
     def M(self) -> np.ndarray:  # noqa: N802 (thesis symbol)
         """Joint-space inertia matrix (nv, nv) (symmetric, filled by computeAllTerms)."""
-        return self.data.M
+        result: np.ndarray = self.data.M
+        return result
 
     @property
     def h(self) -> np.ndarray:
         """Nonlinear effects: Coriolis, centrifugal and gravity terms [N, N m], (nv,)."""
-        return self.data.nle
+        result: np.ndarray = self.data.nle
+        return result
 
     @property
     def A_G(self) -> np.ndarray:  # noqa: N802
         """Centroidal momentum matrix (6, nv): [P; L] = A_G v at the CoM, world axes (Eq. 5.12)."""
-        return self.data.Ag
+        result: np.ndarray = self.data.Ag
+        return result
 
     def dA_G_v(self, v: np.ndarray) -> np.ndarray:  # noqa: N802
         """Centroidal momentum drift dA_G/dt v (6,) (Eq. 5.13)."""
-        return self.data.dAg @ v
+        result: np.ndarray = self.data.dAg @ v
+        return result
 
     @property
     def p_com(self) -> np.ndarray:
         """CoM position in the world (odom) frame [m], (3,)."""
-        return self.data.com[0]
+        result: np.ndarray = self.data.com[0]
+        return result
 
     @property
     def v_com(self) -> np.ndarray:
         """CoM velocity in the world (odom) frame [m/s], (3,)."""
-        return self.data.vcom[0]
+        result: np.ndarray = self.data.vcom[0]
+        return result
 
     @property
     def h_G(self) -> np.ndarray:
         """Centroidal momentum [P (N s); L (N m s)] at the CoM, world axes, (6,)."""
-        return self.data.hg.vector
+        result: np.ndarray = self.data.hg.vector
+        return result
 
     def placement(self, frame: int) -> pin.SE3:
         """T_world_frame at the last update."""
@@ -144,18 +151,23 @@ class RobotModel:
 
     def jacobian(self, frame: int, reference: pin.ReferenceFrame = LOCAL) -> np.ndarray:
         """Frame Jacobian (6, nv), linear rows first, in `reference` (LOCAL or WORLD_ALIGNED)."""
-        return pin.getFrameJacobian(self.model, self.data, frame, reference)
+        result: np.ndarray = pin.getFrameJacobian(self.model, self.data, frame, reference)
+        return result
 
     def velocity(self, frame: int, reference: pin.ReferenceFrame = LOCAL) -> np.ndarray:
         """Frame spatial velocity [v; omega] (6,) in `reference`."""
-        return pin.getFrameVelocity(self.model, self.data, frame, reference).vector
+        result: np.ndarray = pin.getFrameVelocity(self.model, self.data, frame, reference).vector
+        return result
 
     def drift(self, frame: int, reference: pin.ReferenceFrame = LOCAL) -> np.ndarray:
         """Classical acceleration of the frame at zero joint acceleration, i.e. dJ/dt v (6,).
 
         Valid after `update` (computeAllTerms leaves the a = 0 accelerations in data.a).
         """
-        return pin.getFrameClassicalAcceleration(self.model, self.data, frame, reference).vector
+        result: np.ndarray = pin.getFrameClassicalAcceleration(
+            self.model, self.data, frame, reference
+        ).vector
+        return result
 
 
 def configuration(

@@ -22,14 +22,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
 from typing import Any
 
-from rclpy.node import Node
+import numpy as np
 
-from walkman_locomotion.exceptions import ConfigError, WalkmanError
-from walkman_locomotion.nodes.common import TickStats
-from walkman_locomotion.nodes.events_executor import run_node_events
+from walkman_locomotion.exceptions import WalkmanError
+from walkman_locomotion.nodes.parameters import FootstepPlannerNodeConfig
+from walkman_locomotion.nodes.runtime import TickStats, WalkmanNode, run_node
 from walkman_locomotion.planning.footsteps.contact_schedule import FootPose
 from walkman_locomotion.planning.footsteps.sequencer import (
     FootstepSequencer,
@@ -38,11 +37,11 @@ from walkman_locomotion.planning.footsteps.sequencer import (
     decision_instant,
 )
 from walkman_locomotion.planning.plan_messages import soles_from_estimate
-from walkman_locomotion.recording.recorder import cdr_stamp_ns
 from walkman_msgs_py import conversions as cv
 from walkman_msgs_py import topics
+from walkman_msgs_py.cdr import stamp_ns as cdr_stamp_ns
 from walkman_msgs_py.params import declare_config
-from walkman_msgs_py.qos import make_publisher, make_subscription
+from walkman_msgs_py.qos import make_subscription
 from walkman_msgs_py.records import COMPLETED, REJECTED
 from walkman_msgs_py.validation import check_finite
 from walkman_msgs_py.wire import EstimatedStateWire
@@ -50,19 +49,7 @@ from walkman_msgs_py.wire import EstimatedStateWire
 Input = Callable[[float, tuple[FootPose, FootPose]], SequencerUpdate]
 
 
-@dataclass(frozen=True)
-class FootstepPlannerNodeConfig:
-    """The node's own parameter (the algorithm's are FootstepSequencerConfig)."""
-
-    decision_period: float = 0.0  # [s] sim time grid of input handling while standing (0: any tick)
-
-    def __post_init__(self) -> None:
-        """Reject a negative period."""
-        if not 0.0 <= self.decision_period <= 1.0:
-            raise ConfigError(f"decision_period = {self.decision_period} s: expected in [0, 1]")
-
-
-class FootstepPlannerNode(Node):
+class FootstepPlannerNode(WalkmanNode):
     """Commands + estimate in, FootstepSequencer, active plan + footstep statuses out.
 
     Attributes:
@@ -88,8 +75,8 @@ class FootstepPlannerNode(Node):
         self._pending: list[Input] = []  # inputs waiting for the next estimate
         self._last_t = -math.inf  # [s] the last estimate's stamp
         self._estimate_wire = EstimatedStateWire()
-        self._plan_pub = make_publisher(self, topics.ACTIVE_PLAN)
-        self._status_pub = make_publisher(self, topics.FOOTSTEP_STATUS)
+        self._plan_pub = self.publisher(topics.ACTIVE_PLAN)
+        self._status_pub = self.publisher(topics.FOOTSTEP_STATUS)
         make_subscription(self, topics.CMD_VEL, self._on_cmd_vel)
         make_subscription(self, topics.FOOTSTEPS, self._on_footsteps)
         if subscribe_estimate:
@@ -105,7 +92,7 @@ class FootstepPlannerNode(Node):
 
     def on_estimate(self, data: bytes) -> None:
         """One serialized /estimated_state in."""
-        # decoded only when an input or a step event is due (~0.1 ms each at 1 kHz otherwise)
+        # decoded only when an input or a step event is due (not every 1 kHz estimate)
         t, previous = cdr_stamp_ns(data) * 1e-9, self._last_t
         self._last_t = max(t, previous)
         walking = self.sequencer.walking
@@ -117,13 +104,13 @@ class FootstepPlannerNode(Node):
         estimate = self._estimate_wire.from_cdr(data)
         try:
             for i, sole in enumerate(estimate.soles):
-                check_finite(f"estimated_state.soles[{i}]", [*sole.position, *sole.quat])
+                check_finite(f"estimated_state.soles[{i}]", np.array([*sole.position, *sole.quat]))
         except WalkmanError as error:
             self.get_logger().warning(f"estimate rejected: {error}", throttle_duration_sec=1.0)
             return
         self.tick_stats.start()
         now = (estimate.t, soles_from_estimate(estimate))
-        updates = [self.sequencer.update(*now, tuple(estimate.contact))]
+        updates = [self.sequencer.update(*now, estimate.contact)]
         landed = any(s.status == COMPLETED for s in updates[0].statuses)
         if inputs_due and (not walking or landed or self.node_config.decision_period <= 0.0):
             pending, self._pending = self._pending, []
@@ -154,7 +141,7 @@ class FootstepPlannerNode(Node):
 
 def main(args: list[str] | None = None) -> None:
     """Run the footstep planner node."""
-    run_node_events(FootstepPlannerNode, args)
+    run_node(FootstepPlannerNode, args)
 
 
 if __name__ == "__main__":

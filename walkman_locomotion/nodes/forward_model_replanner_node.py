@@ -9,39 +9,23 @@ Parameters: `rate` and the fields of `ForwardModelConfig` under `model.` (`model
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 from typing import Any
 
-from rclpy.node import Node
-
-from walkman_locomotion.exceptions import ConfigError, WalkmanError
-from walkman_locomotion.nodes.common import TickStats, run_node
+from walkman_locomotion.exceptions import WalkmanError
+from walkman_locomotion.nodes.parameters import ForwardModelReplannerNodeConfig
+from walkman_locomotion.nodes.runtime import TickStats, WalkmanNode, run_node
 from walkman_locomotion.planning.forward_model.touchdown_correction import (
-    ForwardModelConfig,
     ForwardModelReplanner,
 )
 from walkman_msgs_py import conversions as cv
 from walkman_msgs_py import topics
 from walkman_msgs_py.params import declare_config
-from walkman_msgs_py.qos import make_publisher, make_subscription
+from walkman_msgs_py.qos import make_subscription
 from walkman_msgs_py.records import EstimatedStateRecord, FootstepPlanRecord
 from walkman_msgs_py.validation import check_finite
 
 
-@dataclass(frozen=True)
-class ForwardModelReplannerNodeConfig:
-    """Node parameters: the check rate and the replanner's configuration."""
-
-    rate: float = 100.0  # [Hz] of the node clock (sim time under the orchestrator)
-    model: ForwardModelConfig = field(default_factory=ForwardModelConfig)
-
-    def __post_init__(self) -> None:
-        """Reject a non-positive rate."""
-        if not self.rate > 0.0:
-            raise ConfigError(f"rate must be > 0 Hz, got {self.rate}")
-
-
-class ForwardModelReplannerNode(Node):
+class ForwardModelReplannerNode(WalkmanNode):
     """Estimate + active plan in, ForwardModelReplanner.step on a timer, moved plan out.
 
     Attributes:
@@ -65,7 +49,7 @@ class ForwardModelReplannerNode(Node):
         self._estimate: EstimatedStateRecord | None = None
         self._plan: FootstepPlanRecord | None = None
         self._t_plan = 0.0
-        self._publisher = make_publisher(self, topics.FOOTSTEPS)
+        self._publisher = self.publisher(topics.FOOTSTEPS)
         make_subscription(self, topics.ESTIMATED_STATE, self._on_estimate)
         make_subscription(self, topics.ACTIVE_PLAN, self._on_plan)
         self._timer = self.create_timer(1.0 / config.rate, self.tick)

@@ -1,21 +1,21 @@
 """The planning process: the footstep_planner and mpc_planner nodes in one process (thesis §3.2).
 
-The mission's "footstep/MPC planning" process. Both nodes keep their names, parameters (one
-params file with both sections), topics and logic; /footstep_plan/active still goes from one to
-the other over DDS. What they share is one /estimated_state subscription: each estimate goes to
-the MPC planner first (the wbc waits for its reference), then to the footstep planner, which
-acts on a few estimates a step. As two processes, the footstep planner's own subscription cost
-the graph ~0.25 ms of CPU a tick (the wbc's send, its take) for those few. The orchestrator runs
-this module when a run has both nodes (`registry.SHARED_PROCESSES`); each still runs alone too.
+Both nodes keep their names, parameters (one params file with both sections), topics and logic;
+/footstep_plan/active still goes from one to the other over DDS. What they share is one
+/estimated_state subscription: each estimate goes to the MPC planner first (the wbc waits for its
+reference), then to the footstep planner, which acts on a few estimates a step; a subscription of
+its own would cost the wbc a send and this process a take per tick for those few. The
+orchestrator runs this module when a run has both nodes (`registry.SHARED_PROCESSES`); each still
+runs alone too.
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-from walkman_locomotion.nodes.common import TickStats, run_nodes
 from walkman_locomotion.nodes.footstep_planner_node import FootstepPlannerNode
 from walkman_locomotion.nodes.mpc_planner_node import MpcPlannerNode
+from walkman_locomotion.nodes.runtime import TickStats, run_nodes
 from walkman_msgs_py import topics
 from walkman_msgs_py.qos import make_subscription
 

@@ -13,17 +13,17 @@ unstamped messages.
 
 from __future__ import annotations
 
-import resource
-import signal
 import sys
 import time
 from typing import Any
 
-import rclpy
-from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from rclpy.signals import SignalHandlerOptions
+from rclpy.utilities import try_shutdown
 
+from walkman_locomotion.nodes.runtime.discovery import discovered_topics, recording_qos
+from walkman_locomotion.nodes.runtime.main import init_with_stop_flag
+from walkman_locomotion.nodes.runtime.node import TypedNode
+from walkman_locomotion.nodes.runtime.polling import drain, take_batch, take_in_arrival_order
+from walkman_locomotion.nodes.runtime.stats import recorder_stats_line
 from walkman_locomotion.recording.recorder import McapRecorder, RecorderConfig
 from walkman_locomotion.recording.tf_writer import TfWriter
 from walkman_msgs_py.errors import ContractError
@@ -35,7 +35,7 @@ READY = "RECORDER READY"
 NEVER_RECORDED = ("/rosout", "/parameter_events")  # logs are in logs/*.log; stamps are not sim time
 
 
-class RecorderNode(Node):
+class RecorderNode(TypedNode):
     """Subscribes raw to the graph's topics and hands the bytes to a McapRecorder."""
 
     def __init__(self, recorder: McapRecorder | None = None, **kwargs: Any) -> None:
@@ -77,8 +77,7 @@ class RecorderNode(Node):
         except (ImportError, AttributeError, ContractError) as e:
             self.get_logger().warning(f"not recording {name} ({type_name}): {e}")
             return
-        depth = 1 if durability == DurabilityPolicy.TRANSIENT_LOCAL else self.config.depth
-        qos = QoSProfile(depth=depth, reliability=reliability, durability=durability)
+        qos = recording_qos(reliability, durability, self.config.depth)
         rec = self.recorder
         if name == "/clock":
 
@@ -98,20 +97,9 @@ class RecorderNode(Node):
         """Take every message waiting in every subscription (main loop: no executor); count them.
 
         Polling every few ms takes messages in batches, without a thread wake-up and an executor
-        event per message (~90 -> ~50 us of CPU per message here). And it takes what is there,
-        whatever events said: rclpy's EventsExecutor was seen to leave messages untaken (the
-        last 412 /r_foot_ft of a loaded 5 s run never reached the file).
+        event per message; and it takes what is there, whatever events said.
         """
-        batch: list[tuple[int, int, Any, bytes]] = []
-        for sub in self._subscriptions_by_topic.values():
-            with sub.handle:
-                while (msg_info := sub.handle.take_message(sub.msg_type, True)) is not None:
-                    received = msg_info[1].get("received_timestamp", 0)
-                    batch.append((received, len(batch), sub.callback, msg_info[0]))
-        batch.sort(key=lambda m: m[:2])  # arrival order across topics: an unstamped message
-        for _, _, callback, data in batch:  # is logged at the /clock of its arrival
-            callback(data)
-        return len(batch)
+        return take_in_arrival_order(self._subscriptions_by_topic.values())
 
     def matched(self) -> dict[str, int]:
         """Topic -> number of matched publishers (for the closing log line)."""
@@ -119,82 +107,42 @@ class RecorderNode(Node):
 
     def discover(self) -> None:
         """Subscribe to topics of the graph not yet known, matching their publishers' QoS."""
-        for name, types in self.get_topic_names_and_types():
-            if name in self._known or name in self._excluded or not types:
-                continue
-            pubs = self.get_publishers_info_by_topic(name)
-            if not pubs:
-                continue
-            best_effort = any(
-                p.qos_profile.reliability == ReliabilityPolicy.BEST_EFFORT for p in pubs
-            )
-            latched = all(
-                p.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in pubs
-            )
-            self.get_logger().info(f"recording discovered topic {name} ({types[0]})")
-            self._subscribe(
-                name,
-                types[0],
-                ReliabilityPolicy.BEST_EFFORT if best_effort else ReliabilityPolicy.RELIABLE,
-                DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
-            )
+        for name, type_name, *policies in discovered_topics(self, self._known | self._excluded):
+            self.get_logger().info(f"recording discovered topic {name} ({type_name})")
+            self._subscribe(name, type_name, *policies)
 
 
-def take_batch(node: RecorderNode, period: float = 0.005) -> int:
-    """Sleep `period` s, then take every message that arrived meanwhile; returns how many."""
-    time.sleep(period)
-    return node.take_all()
-
-
-def drain(node: RecorderNode, idle: float = 0.3, limit: float = 5.0) -> None:
-    """Take what DDS already delivered before closing: stopping must not drop received samples.
-
-    Takes until `idle` s pass without a message (the queues can hold seconds of data), at most
-    `limit` s.
-    """
-    end, last = time.monotonic() + limit, time.monotonic()
-    while time.monotonic() < end and time.monotonic() - last < idle:
-        if take_batch(node, 0.02):
-            last = time.monotonic()
+def report(node: RecorderNode) -> None:
+    """Log what was recorded and print the RECORDERSTATS line (after the file is closed)."""
+    counts = {k: v for k, v in node.recorder.counts.items() if v}
+    matched = {k: v for k, v in node.matched().items() if v}
+    stats = recorder_stats_line(node.recorder)  # the CPU time before the log line's
+    node.get_logger().info(
+        f"RECORDER CLOSED {node.config.output}: messages {counts}, matched publishers {matched}"
+    )
+    print(stats, flush=True)
 
 
 def main(args: list[str] | None = None) -> int:
     """Run the recorder until SIGINT/SIGTERM, then finalize the MCAP file."""
-    stop = []
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, lambda signum, frame: stop.append(signum))
+    stop = init_with_stop_flag(args)
     node = None
     try:
         node = RecorderNode()  # polled, not spun by an executor (RecorderNode.take_all)
         node.get_logger().info(f"{READY}: writing {node.config.output}")
         next_discovery = 0.0
         while not stop:
-            take_batch(node)
+            take_batch(node.take_all)
             if time.monotonic() >= next_discovery:
                 node.discover()
                 next_discovery = time.monotonic() + node.config.discovery_period
-        drain(node)
+        drain(node.take_all)
     finally:
         if node is not None:
             node.recorder.close()
-            counts = {k: v for k, v in node.recorder.counts.items() if v}
-            matched = {k: v for k, v in node.matched().items() if v}
-            usage = resource.getrusage(resource.RUSAGE_SELF)
-            node.get_logger().info(
-                f"RECORDER CLOSED {node.config.output}: messages {counts}, "
-                f"matched publishers {matched}"
-            )
-            cpu = usage.ru_utime + usage.ru_stime
-            print(
-                f"RECORDERSTATS messages={node.recorder.received} cpu_s={cpu:.3f} "
-                f"run_cpu_s={cpu - (node.recorder.cpu_at_first or cpu):.3f} "
-                f"writer_cpu_s={node.recorder.writer_cpu:.3f} "
-                f"journaled={node.recorder.journaled}",
-                flush=True,
-            )
+            report(node)
             node.destroy_node()
-        rclpy.try_shutdown()
+        try_shutdown()
     return 0
 
 

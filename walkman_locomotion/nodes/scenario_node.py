@@ -3,21 +3,18 @@
 Velocity commands go to /cmd_vel from their sim time on (re-sent every `cmd_vel_period` s of sim
 time so a late-joining planner gets the current one); footstep plans go to /footsteps once, at
 their sim time, as soon as a subscriber is matched. Sim time comes from /clock, taken every
-`clock_poll_period` s of wall time (a wake-up per 1 kHz /clock cost this process ~7 % of a core).
+`clock_poll_period` s of wall time from a polled subscription (no wake-up per 1 kHz message).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any
 
-from rclpy.clock import Clock, ClockType
-from rclpy.node import Node
 from std_msgs.msg import String
 
-from walkman_description.params import DEFAULT_FOOT_SIZE
-from walkman_locomotion.exceptions import ConfigError
-from walkman_locomotion.nodes.common import polled_subscription, run_node, take_raw
+from walkman_locomotion.nodes.parameters import ScenarioNodeConfig, foot_size_pair
+from walkman_locomotion.nodes.runtime import WalkmanNode, run_node, take_raw
+from walkman_locomotion.nodes.runtime.sensors import steady_clock
 from walkman_locomotion.scenario.schedule import (
     CommandSchedule,
     commands_from_json,
@@ -28,32 +25,6 @@ from walkman_locomotion.scenario.schema import FootstepCommand, VelocityCommand
 from walkman_msgs_py import cdr, topics
 from walkman_msgs_py import conversions as cv
 from walkman_msgs_py.params import declare_config
-from walkman_msgs_py.qos import make_publisher
-
-
-@dataclass(frozen=True)
-class ScenarioNodeConfig:
-    """Scenario node parameters.
-
-    Attributes:
-        variant: robot variant whose URDF is published.  foot_size: (length, width) [m].
-        urdf_file: publish this file instead of generating the URDF ('' = generate).
-        commands: the schedule, JSON (written by the orchestrator).
-        cmd_vel_period: [s] sim-time period of /cmd_vel re-sends (0 = send once).
-        clock_poll_period: [s] wall time between takes of the latest /clock.
-    """
-
-    variant: str = "lower_body"
-    foot_size: tuple[float, ...] = DEFAULT_FOOT_SIZE  # [m]
-    urdf_file: str = ""
-    commands: str = "[]"
-    cmd_vel_period: float = 0.1  # [s]
-    clock_poll_period: float = 0.002  # [s] wall
-
-    def __post_init__(self) -> None:
-        """Reject a non-positive clock poll period."""
-        if not self.clock_poll_period > 0.0:
-            raise ConfigError(f"clock_poll_period > 0 s expected: {self.clock_poll_period}")
 
 
 def robot_description(config: ScenarioNodeConfig) -> str:
@@ -63,10 +34,10 @@ def robot_description(config: ScenarioNodeConfig) -> str:
             return f.read()
     import walkman_description
 
-    return walkman_description.urdf_string(config.variant, tuple(config.foot_size))
+    return walkman_description.urdf_string(config.variant, foot_size_pair(config.foot_size))
 
 
-class ScenarioNode(Node):
+class ScenarioNode(WalkmanNode):
     """Publishes the description once and the schedule at its sim times."""
 
     def __init__(self, urdf: str | None = None, **kwargs: Any) -> None:
@@ -74,22 +45,21 @@ class ScenarioNode(Node):
         super().__init__("scenario", **kwargs)
         config = declare_config(self, ScenarioNodeConfig)
         commands = commands_from_json(config.commands)
-        description = make_publisher(self, topics.ROBOT_DESCRIPTION)
+        description = self.publisher(topics.ROBOT_DESCRIPTION)
         description.publish(String(data=urdf if urdf is not None else robot_description(config)))
         self.config = config
         self._schedule = CommandSchedule(commands)
         self._description = description  # keep the latched publisher alive
-        self._cmd_vel = make_publisher(self, topics.CMD_VEL)
+        self._cmd_vel = self.publisher(topics.CMD_VEL)
         has_steps = any(isinstance(c, FootstepCommand) for c in commands)
-        self._footsteps = make_publisher(self, topics.FOOTSTEPS) if has_steps else None
+        self._footsteps = self.publisher(topics.FOOTSTEPS) if has_steps else None
         self._waiting: list[FootstepCommand] = []
         self._velocity: VelocityCommand | None = None
         self._next_velocity_send = float("inf")
         if commands:  # only when there is a schedule to keep
-            clock = polled_subscription(self, topics.CLOCK)
-            steady = Clock(clock_type=ClockType.STEADY_TIME)
+            clock = self.polled_subscription(topics.CLOCK)
             self.create_timer(
-                config.clock_poll_period, lambda: self._take_clock(clock), clock=steady
+                config.clock_poll_period, lambda: self._take_clock(clock), clock=steady_clock()
             )
         self.get_logger().info(f"{len(commands)} commands scheduled; robot_description published")
 

@@ -37,7 +37,7 @@ BUILTIN_PARAMETERS = {
     "startup_readers": int,
     "journal": str,
     "journal_topics": str,
-}  # (nodes.common)
+}  # (nodes/runtime: startup.py, journal.py)
 
 
 @dataclass(frozen=True)

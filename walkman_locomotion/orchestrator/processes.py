@@ -1,7 +1,7 @@
 """Start nodes as OS processes, tee their output to log files, and always stop them.
 
 Each node runs in its own session / process group; stopping escalates SIGINT -> SIGTERM -> SIGKILL
-on the whole group (a spinning rclpy process was seen to ignore SIGTERM for an hour). Children also
+on the whole group (a spinning rclpy process may ignore SIGTERM). Children also
 get a parent-death signal (Linux prctl), so even a SIGKILLed orchestrator leaves no process behind
 (a killed node's Fast DDS shared-memory files stay: `walkman shm-clean`, `shm_cleanup`).
 `ProcessGroup` is a context manager and registers an atexit sweep: every exit path stops every node.
@@ -27,6 +27,7 @@ from typing import IO
 log = logging.getLogger(__name__)
 
 _PR_SET_PDEATHSIG = 1
+_prctl: Callable[..., int] | None
 try:
     _prctl = ctypes.CDLL(None, use_errno=True).prctl
 except (OSError, AttributeError):  # not Linux
@@ -301,8 +302,10 @@ def allocate_domain_id(
 
 
 def node_environment(domain_id: int, ros_log_dir: Path) -> dict[str, str]:
-    """The environment of every node: own DDS domain, localhost discovery, the graph's Fast DDS
-    profile (walkman_msgs_py.dds), unbuffered plain logs.
+    """The environment of every node.
+
+    Its own DDS domain, localhost discovery, the graph's Fast DDS profile (walkman_msgs_py.dds),
+    unbuffered plain logs.
     """
     from walkman_msgs_py import dds
 

@@ -32,8 +32,8 @@ class NodeEntry:
         ready_line: what the node prints once its publishers reach their readers (the run's
             clock starts after every such line; None: not waited for).
         journaled: its 1 kHz topics it appends to its own journal when recording, instead of
-            the recorder subscribing them (orchestrator/journal.py, `journal_publications` of
-            nodes.common).
+            the recorder subscribing them (recording/journal.py; the node side:
+            nodes/runtime/journal.py).
     """
 
     module: str
@@ -45,7 +45,7 @@ class NodeEntry:
     journaled: tuple[str, ...] = ()
 
 
-NODE_READY = "WALKMAN NODE READY"  # = walkman_locomotion.nodes.common.READY
+NODE_READY = "WALKMAN NODE READY"  # = walkman_locomotion.nodes.runtime.READY
 
 SIM_BRIDGE = "sim_bridge"
 SCENARIO = "scenario"
@@ -72,21 +72,21 @@ NODE_MODULES: dict[str, NodeEntry] = {
         journaled=("/joint_command",),
         config="walkman_locomotion.control.standing_controller:StandingConfig",
     ),
-    # wbc and planners: no clock either, they answer each message with its stamp (a /clock
-    # reader costs the bridge ~35 us per tick, and the reader's process as much again)
+    # wbc and planners: no clock either, they answer each message with its stamp (each /clock
+    # reader costs the bridge a send per tick, and the reader's process a take)
     "wbc": NodeEntry(
         "walkman_locomotion.nodes.wbc_node",
         ready_line=NODE_READY,
         use_sim_time=False,
         journaled=("/joint_command", "/estimated_state", "/wbc/diagnostics"),
         config="walkman_locomotion.control.wbc.config:WbcConfig,"
-        "walkman_locomotion.nodes.wbc_node:WbcNodeConfig",
+        "walkman_locomotion.nodes.parameters:WbcNodeConfig",
     ),
     "footstep_planner": NodeEntry(
         "walkman_locomotion.nodes.footstep_planner_node",
         ready_line=NODE_READY,
         use_sim_time=False,
-        config="walkman_locomotion.nodes.footstep_planner_node:FootstepPlannerNodeConfig,"
+        config="walkman_locomotion.nodes.parameters:FootstepPlannerNodeConfig,"
         "walkman_locomotion.planning.footsteps.sequencer:FootstepSequencerConfig",
     ),
     "mpc_planner": NodeEntry(
@@ -94,19 +94,19 @@ NODE_MODULES: dict[str, NodeEntry] = {
         ready_line=NODE_READY,
         use_sim_time=False,
         journaled=("/wbc/reference",),
-        config="walkman_locomotion.nodes.mpc_planner_node:MpcPlannerConfig",
+        config="walkman_locomotion.nodes.parameters:MpcPlannerConfig",
     ),
     "forward_model_replanner": NodeEntry(
         "walkman_locomotion.nodes.forward_model_replanner_node",
         ready_line=NODE_READY,
-        config="walkman_locomotion.nodes.forward_model_replanner_node:ForwardModelReplannerNodeConfig",
+        config="walkman_locomotion.nodes.parameters:ForwardModelReplannerNodeConfig",
     ),
     SCENARIO: NodeEntry(  # times its schedule by its own /clock subscription
         "walkman_locomotion.nodes.scenario_node",
         ready_line=NODE_READY,
         use_sim_time=False,
         always=True,
-        config="walkman_locomotion.nodes.scenario_node:ScenarioNodeConfig",
+        config="walkman_locomotion.nodes.parameters:ScenarioNodeConfig",
     ),
     RECORDER: NodeEntry(  # logs at stamps, reading /clock itself (raw): no second /clock reader
         "walkman_locomotion.nodes.recorder_node",
@@ -122,7 +122,7 @@ REFERENCE_PERIOD = 0.004  # [s] the lockstep planner's: 250 Hz of references, ca
 WALKING_COMMAND_DELAY = 1
 """[ticks] The bridge's `command_delay` in a lockstep run with an mpc_planner: each answer acts one
 control period after its state, as over a robot's bus, and the bridge steps while the wbc
-computes (walk_forward's real-time factor ~+15 %, README); the wbc's `actuation_delay` is set to
+computes (a higher real-time factor: docs/performance.md); the wbc's `actuation_delay` is set to
 the same time (a scenario's `nodes.sim_bridge.command_delay` sets both)."""
 PLANNER_LOCKSTEP: dict[str, dict[str, Any]] = {
     # tick k uses the reference of the estimate of k-2 (the planner computes while the wbc does),

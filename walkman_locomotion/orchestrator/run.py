@@ -21,7 +21,7 @@ from typing import Any
 
 from walkman_locomotion.exceptions import ScenarioError
 from walkman_locomotion.nodes.recorder_node import READY as RECORDER_READY
-from walkman_locomotion.orchestrator.launch import plan_run, write_params_file
+from walkman_locomotion.orchestrator.launch import PlannedNode, plan_run, write_params_file
 from walkman_locomotion.orchestrator.processes import (
     NodeFailed,
     NodeSpec,
@@ -39,8 +39,9 @@ class RunTimeout(Exception):
     """The run exceeded its wall-clock limit."""
 
 
-# The recorder is not in the lockstep loop: below it in priority, it catches up in the gaps.
-RECORDER_NICENESS = 0  # niced (5), it lost ~10 % of /joint_command under load: keep it level
+# The recorder is not in the lockstep loop, but it runs at the nodes' priority: niced, it falls
+# behind under load and loses messages.
+RECORDER_NICENESS = 0
 
 
 def default_out_dir(scenario: Scenario, root: Path = Path("runs")) -> Path:
@@ -89,6 +90,70 @@ def _wait_for_end(group: ProcessGroup, terminal: str, console: Console, deadline
         time.sleep(0.05)
 
 
+def _prepare(
+    scenario: Scenario,
+    out: Path,
+    run_mode: str,
+    registry: dict[str, NodeEntry] | None,
+    journal: bool,
+    terminal: str,
+) -> list[PlannedNode]:
+    """Plan the nodes, then make the run directory: scenario copy and parameter files.
+
+    Raises:
+        ScenarioError: the scenario's parameters are invalid or it has no `terminal` node;
+            raised before anything is written or started.
+    """
+    plan = plan_run(scenario, out, run_mode, registry, journal)
+    if terminal not in [p.key for p in plan]:
+        raise ScenarioError(
+            f"{scenario.source or scenario.name}: nodes: the run needs '{terminal}' "
+            f"(it ends the run); got {[p.key for p in plan]}"
+        )
+    out.mkdir(parents=True, exist_ok=True)
+    if scenario.source is not None:
+        shutil.copyfile(scenario.source, out / SCENARIO_COPY)
+    for node in plan:
+        write_params_file(node)
+    return plan
+
+
+def _start_nodes(
+    group: ProcessGroup,
+    plan: list[PlannedNode],
+    terminal: str,
+    ready_timeout: float,
+    info: dict[str, Any],
+) -> None:
+    """Start the planned nodes in order, their pids into `info["pids"]`.
+
+    The recorder is waited for at its start (its ready line: subscribed); the terminal node
+    (the sim bridge, whose clock starts the run) only once every node before it printed its
+    ready line, so all readers are matched before the first message.
+    """
+    pending: list[str] = []  # started, ready line not seen yet
+    for node in plan:
+        if node.key == terminal:
+            group.wait_ready(pending, ready_timeout)
+        recorder = node.key == RECORDER
+        sigint_timeout, sigterm_timeout = node.entry.stop_timeouts
+        started = group.start(
+            NodeSpec(
+                node.key,
+                node.argv(),
+                ready_line=RECORDER_READY if recorder else node.entry.ready_line,
+                sigint_timeout=sigint_timeout,
+                sigterm_timeout=sigterm_timeout,
+                death_signal=signal.SIGTERM if recorder else signal.SIGKILL,
+                niceness=RECORDER_NICENESS if recorder else 0,
+            ),
+            ready_timeout=ready_timeout,
+            wait=recorder,
+        )
+        pending.append(node.key)
+        info.setdefault("pids", {})[node.key] = started.pid
+
+
 def run_scenario(
     scenario: Scenario,
     out_dir: Path | None = None,
@@ -112,25 +177,13 @@ def run_scenario(
         terminal: key of the node whose exit 0 ends the run.
         ready_timeout: [s] to wait for a node's ready line (the recorder's).
         journal: the graph's own nodes journal their 1 kHz topics for the recorder to merge
-            (orchestrator/journal.py) instead of the recorder subscribing them over DDS.
+            (recording/journal.py) instead of the recorder subscribing them over DDS.
     """
     out = (Path(out_dir) if out_dir is not None else default_out_dir(scenario)).absolute()
     run_mode = mode or scenario.mode
     limit = timeout if timeout is not None else 120.0 + 20.0 * scenario.duration
     console = console or Console(duration=scenario.duration)
-    plan = plan_run(
-        scenario, out, run_mode, registry, journal
-    )  # raises ScenarioError before anything starts
-    if terminal not in [p.key for p in plan]:
-        raise ScenarioError(
-            f"{scenario.source or scenario.name}: nodes: the run needs '{terminal}' "
-            f"(it ends the run); got {[p.key for p in plan]}"
-        )
-    out.mkdir(parents=True, exist_ok=True)
-    if scenario.source is not None:
-        shutil.copyfile(scenario.source, out / SCENARIO_COPY)
-    for node in plan:
-        write_params_file(node)
+    plan = _prepare(scenario, out, run_mode, registry, journal, terminal)
     domain, lock_fd = allocate_domain_id()
     env = node_environment(domain, out / "logs" / "ros")
     info: dict[str, Any] = {
@@ -149,27 +202,7 @@ def run_scenario(
     try:
         with _signals_raise_interrupt(), ProcessGroup(out / "logs", env, console.line) as group:
             try:
-                pending: list[str] = []  # started, ready line not seen yet
-                for node in plan:
-                    if node.key == terminal:  # its clock starts the run: all readers are matched
-                        group.wait_ready(pending, ready_timeout)
-                    ready = RECORDER_READY if node.key == RECORDER else node.entry.ready_line
-                    sigint_timeout, sigterm_timeout = node.entry.stop_timeouts
-                    started = group.start(
-                        NodeSpec(
-                            node.key,
-                            node.argv(),
-                            ready_line=ready,
-                            sigint_timeout=sigint_timeout,
-                            sigterm_timeout=sigterm_timeout,
-                            death_signal=signal.SIGTERM if node.key == RECORDER else signal.SIGKILL,
-                            niceness=RECORDER_NICENESS if node.key == RECORDER else 0,
-                        ),
-                        ready_timeout=ready_timeout,
-                        wait=node.key == RECORDER,
-                    )
-                    pending.append(node.key)
-                    info.setdefault("pids", {})[node.key] = started.pid
+                _start_nodes(group, plan, terminal, ready_timeout, info)
                 t_sim = time.monotonic()
                 _wait_for_end(group, terminal, console, t_start + limit)
                 info["sim_wall_duration"] = (

@@ -32,7 +32,7 @@ RECORDING = "run.mcap"
 def ensure_finalized(path: Path) -> bool:
     """Recover `path` in place if it lacks its summary; True if a recovery was needed.
 
-    A recorder killed while the nodes journaled (orchestrator/journal.py) left its file empty and
+    A recorder killed while the nodes journaled (recording/journal.py) left its file empty and
     the journals beside it: they are merged instead.
     """
     journals = sorted((path.parent / JOURNALS_DIR).glob("*.journal"))

@@ -43,7 +43,8 @@ def apex_sextic(z0: float, z1: float, apex: float, duration: float) -> np.ndarra
     M = np.array([[1, 1, 1, 1], [3, 4, 5, 6], [6, 12, 20, 30], [1 / 8, 1 / 16, 1 / 32, 1 / 64]])
     rhs = np.array([z1 - z0, 0.0, 0.0, apex - z0])
     c = np.r_[z0, 0.0, 0.0, np.linalg.solve(M, rhs)]
-    return c / duration ** np.arange(7)
+    result: np.ndarray = c / duration ** np.arange(7)
+    return result
 
 
 def evaluate(coefficients: np.ndarray, tau: float) -> np.ndarray:
@@ -59,14 +60,15 @@ def evaluate(coefficients: np.ndarray, tau: float) -> np.ndarray:
     c = np.asarray(coefficients, dtype=float)
     n = len(c)
     # rows τ^i, i τ^(i-1), i (i-1) τ^(i-2) in plain floats, then one product (called every tick:
-    # numpy on a handful of numbers costs ~1 us an operation, a float one ~0.05 us)
+    # on a handful of numbers numpy's per-call overhead exceeds the arithmetic)
     p = [1.0] * n
     tau = float(tau)
     for k in range(1, n):
         p[k] = p[k - 1] * tau
     d1 = [0.0] + [k * p[k - 1] for k in range(1, n)]
     d2 = [0.0, 0.0][:n] + [k * (k - 1) * p[k - 2] for k in range(2, n)]
-    return np.array([p, d1, d2]).dot(c)
+    result: np.ndarray = np.array([p, d1, d2]).dot(c)
+    return result
 
 
 __all__ = ["apex_sextic", "evaluate", "quintic"]

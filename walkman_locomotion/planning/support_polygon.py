@@ -44,7 +44,8 @@ def foot_vertices(
             [x0 + margin, y1 - margin],
         ]
     )
-    return np.asarray(position, dtype=float)[:2] + local @ rotation_2d(yaw).T
+    result: np.ndarray = np.asarray(position, dtype=float)[:2] + local @ rotation_2d(yaw).T
+    return result
 
 
 def convex_hull(points: np.ndarray) -> np.ndarray:
@@ -112,7 +113,8 @@ def polygon_violation(points: np.ndarray, G: np.ndarray, h: np.ndarray) -> np.nd
         scalar or (n,).
     """
     finite = np.isfinite(h)
-    return np.max(np.asarray(points) @ G[finite].T - h[finite], axis=-1)
+    result: np.ndarray = np.max(np.asarray(points) @ G[finite].T - h[finite], axis=-1)
+    return result
 
 
 __all__ = [

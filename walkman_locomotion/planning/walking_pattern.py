@@ -17,7 +17,11 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from walkman_locomotion.exceptions import ConfigError
-from walkman_locomotion.planning.footsteps.contact_schedule import ContactSchedule, FootPose
+from walkman_locomotion.planning.footsteps.contact_schedule import (
+    ContactPhase,
+    ContactSchedule,
+    FootPose,
+)
 from walkman_locomotion.planning.footsteps.swing import FootTrajectoryPoint, SwingTrajectory
 from walkman_locomotion.planning.footsteps.velocity import (
     Footstep,
@@ -173,14 +177,7 @@ class WalkingPatternGenerator:
         """
         self._advance(t, soles, contact)
         cfg = self.config
-        if self._profile is None or self._profile.schedule is not self.schedule:
-            start = (
-                None
-                if self._profile is None
-                else self._profile.ground_at(self.schedule.phases[0].t_start)
-            )
-            self._profile = StepHeightProfile(self.schedule, cfg.active_mpc.com_height, start)
-        profile = self._profile
+        profile = self._height_profile()
         vref = None if self._command is None else rotation_2d(self._heading(t)) @ self._command[:2]
         options = {"nominal": self._nominal} if cfg.optimize_footsteps else {}
         com = self._replanner.step(
@@ -191,15 +188,7 @@ class WalkingPatternGenerator:
         index = self.schedule.index_at(t)
         phase = self.schedule.phases[index]
         upcoming = self.schedule.phases[min(index + 1, len(self.schedule.phases) - 1)]
-        feet = []
-        for side in (LEFT, RIGHT):
-            pose = phase.feet[side]
-            if pose is None and self._swing is not None:
-                feet.append(self._lowered(self._swing.sample(t), t))
-            else:
-                feet.append(
-                    FootTrajectoryPoint.still(pose if pose is not None else self._anchor[1 + side])
-                )
+        feet = self._foot_targets(phase, t)
         zc = profile.com_z(t)
         events, self._events = tuple(self._events), []
         return LocomotionTarget(
@@ -219,6 +208,37 @@ class WalkingPatternGenerator:
         )
 
     # -- internals -------------------------------------------------------------------------------
+
+    def _height_profile(self) -> StepHeightProfile:
+        """The CoM height profile (eq. 3.9) of the current schedule, made once per schedule.
+
+        A new profile continues from the ground height the previous one reached at the start of
+        the new schedule.
+        """
+        if self._profile is None or self._profile.schedule is not self.schedule:
+            start = (
+                None
+                if self._profile is None
+                else self._profile.ground_at(self.schedule.phases[0].t_start)
+            )
+            self._profile = StepHeightProfile(
+                self.schedule, self.config.active_mpc.com_height, start
+            )
+        return self._profile
+
+    def _foot_targets(
+        self, phase: ContactPhase, t: float
+    ) -> tuple[FootTrajectoryPoint, FootTrajectoryPoint]:
+        """(left, right) sole targets at t: still on the ground, or on the swing trajectory."""
+        feet = []
+        for side in (LEFT, RIGHT):
+            pose = phase.feet[side]
+            if pose is None and self._swing is not None:
+                feet.append(self._lowered(self._swing.sample(t), t))
+            else:
+                anchor = self._anchor[1] if side == LEFT else self._anchor[2]
+                feet.append(FootTrajectoryPoint.still(pose if pose is not None else anchor))
+        return feet[0], feet[1]
 
     def _heading(self, t: float) -> float:
         """Mean yaw of the soles on the ground at t [rad]."""
@@ -267,8 +287,9 @@ class WalkingPatternGenerator:
         )
 
     def _lowered(self, point: FootTrajectoryPoint, t: float) -> FootTrajectoryPoint:
-        """A late swing sole (`footsteps.late_touchdown_speed`): below its foothold by the speed x
-        the time since its touch-down was due.
+        """A late swing sole (`footsteps.late_touchdown_speed`), lowered below its foothold.
+
+        It is lowered by the speed x the time since its touch-down was due.
         """
         if self._late_since is None or t <= self._late_since:
             return point
@@ -282,9 +303,10 @@ class WalkingPatternGenerator:
     def _late(
         self, step: Footstep, touch_down: float, t: float, contact: tuple[bool, bool] | None
     ) -> bool:
-        """Whether step 0's touch-down, due at `touch_down` <= t, waits for its contact: once, its
-        swing is stretched by the longest wait, so that the MPC keeps the CoM over the stance sole
-        meanwhile (the contact re-anchors the plan when it comes).
+        """Whether step 0's touch-down, due at `touch_down` <= t, waits for its contact.
+
+        Once, its swing is stretched by the longest wait, so that the MPC keeps the CoM over the
+        stance sole meanwhile (the contact re-anchors the plan when it comes).
         """
         fc = self.config.footsteps
         if self._late_since is not None or not fc.waits_for_contact(
@@ -304,8 +326,9 @@ class WalkingPatternGenerator:
         soles: tuple[FootPose, FootPose] | None,
         contact: tuple[bool, bool] | None = None,
     ) -> None:
-        """Emit lift-off and touch-down events in (last_t, t]; re-anchor after each touch-down
-        (a late one, `footsteps.late_touchdown_speed`: when its contact comes, at t).
+        """Emit lift-off and touch-down events in (last_t, t]; re-anchor after each touch-down.
+
+        A late touch-down (`footsteps.late_touchdown_speed`) re-anchors when its contact comes.
         """
         while self.schedule.steps:
             lift_off, touch_down = self.schedule.step_times(0)
@@ -315,6 +338,7 @@ class WalkingPatternGenerator:
                 continue
             if self._swing is None and lift_off <= t:
                 start = self.schedule.phases[0].feet[step.side]
+                assert start is not None, "phase 0 is the step's transfer: both soles are down"
                 self._swing = SwingTrajectory.plan(
                     start,
                     step.pose,

@@ -1,17 +1,17 @@
 """Publication journals: a node appends its own 1 kHz publications to a file; the recorder merges.
 
-Why: over DDS every recorded message costs ~90 us of CPU (the writer's send to one more reader and
-the recorder's take), ~0.8 ms a tick for the ten 1 kHz topics of a walking graph, on the machine
-that also runs the loop. A journal append is one `os.writev` (~5 us). The orchestrator gives each
-of its own nodes a `journal` file and the list of its topics to journal (`journal_topics`), and
+Why: over DDS every recorded message costs CPU time (the writer's send to one more reader and the
+recorder's take), for each of the ten 1 kHz topics of a walking graph every tick, on the machine
+that also runs the loop; a journal append is one `os.writev`, far cheaper. The orchestrator gives
+each of its own nodes a `journal` file and the list of its topics to journal (`journal_topics`), and
 the recorder the files to merge into run.mcap at its close (`RecorderConfig.journals`) and those
 topics not to subscribe. Topics from other publishers (a robot's driver, a user's tools) still
 reach the recorder over DDS. The bytes are the CDR bytes the node handed to DDS.
 
 Format: MAGIC, then records `<B kind, H channel, q log time [ns], I length>` + payload; a CHANNEL
 record's payload is the topic and the type on two lines, a MESSAGE record's the CDR bytes, logged
-at the message's header stamp (journaled types must start with one). One write per record: a killed node keeps
-every record it wrote; a record cut short at the end of a file is dropped on reading.
+at the message's header stamp (journaled types must start with one). One write per record: a killed
+node keeps every record it wrote; a record cut short at the end of a file is dropped on reading.
 """
 
 from __future__ import annotations
@@ -82,7 +82,9 @@ class JournalWriter:
             self._write(MESSAGE, channel, t, data)
             self.written += 1
 
-    def _write(self, kind: int, channel: int, t: int, payload: bytes | memoryview) -> None:
+    def _write(
+        self, kind: int, channel: int, t: int, payload: bytes | bytearray | memoryview
+    ) -> None:
         assert self._fd is not None
         os.writev(self._fd, [_HEAD.pack(kind, channel, t, len(payload)), payload])
 

@@ -1,7 +1,9 @@
 """Read and write ROS 2 MCAP files (profile `ros2`: CDR messages, `ros2msg` schemas) without rclpy.
 
-The shared MCAP helpers of the orchestrator (replay, rerun, plots). They read our recordings and
-standard rosbag2 MCAP files alike:
+The one MCAP reading path of the project (replay, rerun, plots, the run summary's
+`run_reader.RunRecording`). It reads our recordings and standard rosbag2 MCAP files alike, and,
+with `tolerant=True`, a file whose recorder was killed (no summary section) up to its last
+complete chunk:
 
     from walkman_locomotion.recording import mcap_io
 
@@ -9,7 +11,7 @@ standard rosbag2 MCAP files alike:
     for raw in mcap_io.iter_raw("run.mcap", ["/clock"]):
         raw.log_time, raw.data                      # [ns], CDR bytes
     for raw, msg in mcap_io.iter_decoded("run.mcap", ["/joint_states"]):
-        msg.position, mcap_io.stamp_ns(msg)         # decoded by mcap_ros2 from the stored schema
+        msg.position                                # decoded by mcap_ros2 from the stored schema
     mcap_io.numeric_fields(msg)                     # {'position[0]': 0.1, ...}: plots, diffs
     with mcap_io.RawWriter("out.mcap") as writer:
         writer.write(raw, topic="/rerun" + raw.topic)
@@ -24,19 +26,23 @@ import array
 import logging
 import numbers
 import os
-from collections.abc import Iterable, Iterator
+import struct
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from types import SimpleNamespace
 from typing import IO, Any
 
+from mcap.exceptions import McapError
 from mcap.reader import make_reader
 from mcap.records import Channel, Message, Schema
+from mcap.stream_reader import StreamReader
 from mcap.writer import Writer
 from mcap_ros2.decoder import DecoderFactory
 
 log = logging.getLogger(__name__)
 
 PathLike = str | os.PathLike[str]
+_TRUNCATION_ERRORS = (McapError, EOFError, struct.error, ValueError)
 
 
 @dataclass(frozen=True)
@@ -51,6 +57,7 @@ class RawMessage:
         data: the serialized message (CDR with its 4-byte encapsulation header).
         schema: the schema text (`ros2msg`, UTF-8 bytes; b'' when the file has none).
         schema_encoding: the schema encoding ('ros2msg' for the ROS 2 profile).
+        message_encoding: the channel's message encoding ('cdr' for the ROS 2 profile).
     """
 
     topic: str
@@ -60,6 +67,7 @@ class RawMessage:
     data: bytes
     schema: bytes = b""
     schema_encoding: str = "ros2msg"
+    message_encoding: str = "cdr"
 
 
 @dataclass(frozen=True)
@@ -104,6 +112,7 @@ def _raw(schema: Schema | None, channel: Channel, message: Message) -> RawMessag
         message.data,
         text,
         encoding,
+        channel.message_encoding,
     )
 
 
@@ -155,11 +164,57 @@ def time_range(path: PathLike) -> tuple[int, int]:
     return (min(times), max(times)) if times else (0, 0)
 
 
+def is_complete(path: PathLike) -> bool:
+    """True if the MCAP file has a readable summary (its writer called finish())."""
+    try:
+        with open(path, "rb") as f:
+            return make_reader(f).get_summary() is not None
+    except _TRUNCATION_ERRORS:
+        return False
+    except Exception as e:  # noqa: BLE001 - mcap raises internal errors (e.g. EndOfFile) on truncation
+        log.debug("mcap summary unreadable: %r", e)
+        return False
+
+
+def iter_records_tolerant(path: PathLike) -> Iterator[Schema | Channel | Message]:
+    """Schemas, channels and messages of a maybe truncated file, up to its last complete chunk."""
+    with open(path, "rb") as f:
+        try:
+            for record in StreamReader(f).records:
+                if isinstance(record, Schema | Channel | Message):
+                    yield record
+        except Exception as e:  # noqa: BLE001 - any error past the last whole record = truncation
+            log.info("%s: truncated after the last complete record (%s)", path, type(e).__name__)
+
+
+def _scan_tolerant(
+    path: PathLike, wanted: list[str] | None, start: int | None, end: int | None
+) -> Iterator[tuple[Schema | None, Channel, Message]]:
+    """The messages of a file without summary, in file order, as `make_reader` gives them."""
+    schemas: dict[int, Schema] = {}
+    channels: dict[int, Channel] = {}
+    for r in iter_records_tolerant(path):
+        if isinstance(r, Schema):
+            schemas[r.id] = r
+        elif isinstance(r, Channel):
+            channels[r.id] = r
+        elif r.channel_id in channels:
+            ch = channels[r.channel_id]
+            if (
+                (wanted is None or ch.topic in wanted)
+                and (start is None or r.log_time >= start)
+                and (end is None or r.log_time < end)
+            ):
+                yield schemas.get(ch.schema_id), ch, r
+
+
 def iter_raw(
     path: PathLike,
     topics: Iterable[str] | None = None,
     start: int | None = None,
     end: int | None = None,
+    *,
+    tolerant: bool = False,
 ) -> Iterator[RawMessage]:
     """Stored messages in log-time order, without decoding.
 
@@ -168,11 +223,18 @@ def iter_raw(
         topics: only these topics (None: all).
         start: first log time to include [ns] (None: from the beginning).
         end: log time to stop before [ns] (None: to the end).
+        tolerant: read a file without summary (a killed recorder) record by record up to its
+            last complete chunk, in file order, instead of failing.
 
     Yields:
         RawMessage, in increasing log time (ties in file order).
     """
     wanted = None if topics is None else list(topics)
+    if tolerant and not is_complete(path):
+        log.warning("%s has no summary (recorder killed?): reading it up to its last chunk", path)
+        for schema, channel, message in _scan_tolerant(path, wanted, start, end):
+            yield _raw(schema, channel, message)
+        return
     with open(path, "rb") as f:
         for schema, channel, message in make_reader(f).iter_messages(
             topics=wanted, starting_at=start, ending_before=end, log_time_order=True
@@ -180,11 +242,44 @@ def iter_raw(
             yield _raw(schema, channel, message)
 
 
+class Decoders:
+    """mcap_ros2 decoders of stored messages, one per (type, schema text), made on first use.
+
+    One instance per reading: the factory caches its decoders by schema id.
+    """
+
+    def __init__(self) -> None:
+        """No decoder yet."""
+        self._factory = DecoderFactory()
+        self._decoders: dict[tuple[str, bytes], Callable[[bytes], Any] | None] = {}
+
+    def decoder(self, raw: RawMessage) -> Callable[[bytes], Any] | None:
+        """The decoder of `raw`'s schema; None without a `ros2msg` schema or a CDR channel.
+
+        Raises:
+            mcap_ros2 errors: a schema its generator cannot parse.
+        """
+        key = (raw.type, raw.schema)
+        if key not in self._decoders:
+            schema = Schema(
+                id=len(self._decoders) + 1,
+                name=raw.type,
+                encoding=raw.schema_encoding,
+                data=raw.schema,
+            )
+            self._decoders[key] = (
+                self._factory.decoder_for(raw.message_encoding, schema) if raw.schema else None
+            )
+        return self._decoders[key]
+
+
 def iter_decoded(
     path: PathLike,
     topics: Iterable[str] | None = None,
     start: int | None = None,
     end: int | None = None,
+    *,
+    tolerant: bool = False,
 ) -> Iterator[tuple[RawMessage, Any]]:
     """Stored messages in log-time order, decoded from their `ros2msg` schemas by mcap_ros2.
 
@@ -196,6 +291,7 @@ def iter_decoded(
         topics: only these topics (None: all).
         start: first log time to include [ns].
         end: log time to stop before [ns].
+        tolerant: as for `iter_raw`.
 
     Yields:
         (RawMessage, decoded message).
@@ -203,25 +299,12 @@ def iter_decoded(
     Raises:
         mcap.exceptions.McapError: a channel has no usable `ros2msg` schema.
     """
-    wanted = None if topics is None else list(topics)
-    with open(path, "rb") as f:
-        reader = make_reader(
-            f, decoder_factories=[DecoderFactory()]
-        )  # one factory per file: ids differ
-        for schema, channel, message, decoded in reader.iter_decoded_messages(
-            topics=wanted, starting_at=start, ending_before=end, log_time_order=True
-        ):
-            yield _raw(schema, channel, message), decoded
-
-
-def stamp_ns(msg: Any) -> int | None:
-    """`header.stamp` of a decoded (or rclpy) message [ns], None when it has no header."""
-    stamp = getattr(getattr(msg, "header", None), "stamp", None)
-    if stamp is None:
-        stamp = getattr(msg, "clock", None)  # rosgraph_msgs/Clock
-    if stamp is None or not hasattr(stamp, "sec"):
-        return None
-    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+    decoders = Decoders()
+    for raw in iter_raw(path, topics, start, end, tolerant=tolerant):
+        decode = decoders.decoder(raw)
+        if decode is None:
+            raise McapError(f"{raw.topic}: no ros2msg schema to decode {raw.type!r} with")
+        yield raw, decode(raw.data)
 
 
 def _fields(msg: Any) -> list[str] | None:
@@ -302,7 +385,7 @@ class RawWriter:
 
     def close(self) -> None:
         """Finish the file (summary, statistics) and close it."""
-        self._writer.finish()
+        self._writer.finish()  # type: ignore[no-untyped-call]  # mcap's Writer: unannotated
         self._stream.close()
 
     def __enter__(self) -> RawWriter:
@@ -312,3 +395,27 @@ class RawWriter:
     def __exit__(self, *exc: object) -> None:
         """Close the file."""
         self.close()
+
+
+def recover_mcap(src: PathLike, dst: PathLike) -> int:
+    """Rewrite the readable part of a (truncated) MCAP into a finalized file; returns its count."""
+    n = 0
+    with open(dst, "wb") as f:
+        w = Writer(f)
+        w.start(profile="ros2", library="walkman recover_mcap")
+        schema_ids: dict[int, int] = {}
+        channel_ids: dict[int, int] = {}
+        for r in iter_records_tolerant(src):
+            if isinstance(r, Schema):
+                schema_ids[r.id] = w.register_schema(r.name, r.encoding, r.data)
+            elif isinstance(r, Channel):
+                channel_ids[r.id] = w.register_channel(
+                    r.topic, r.message_encoding, schema_ids.get(r.schema_id, 0), dict(r.metadata)
+                )
+            elif r.channel_id in channel_ids:
+                w.add_message(
+                    channel_ids[r.channel_id], r.log_time, r.data, r.publish_time, r.sequence
+                )
+                n += 1
+        w.finish()  # type: ignore[no-untyped-call]  # mcap's Writer: unannotated
+    return n

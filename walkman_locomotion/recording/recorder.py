@@ -8,11 +8,11 @@ An unstamped message received before the first /clock (DDS orders no two topics:
 may still be in repair when a topic published after it arrives) takes that /clock's time, not 0:
 the writer waits for it (a graph with no /clock: at 0, after `PRE_CLOCK_HOLD` messages).
 
-`append` only enqueues (it runs in the subscription callback, 1 kHz x ~7 topics); a writer thread
-drains the queue into the file. Chunks (~1 MB, zstd) make a killed run readable up to its last
-chunk; `close` finalizes (summary, index) and must run on every exit path.
+`append` only enqueues (it runs in the subscription callback of every 1 kHz topic); a writer
+thread drains the queue into the file. Chunks (`chunk_size`, zstd) make a killed run readable up to
+its last chunk; `close` finalizes (summary, index) and must run on every exit path.
 
-With `journals` (orchestrator/journal.py: what the graph's own nodes published at 1 kHz, written
+With `journals` (recording/journal.py: what the graph's own nodes published at 1 kHz, written
 by them), the received messages go to the recorder's own journal instead (the rest of the graph:
 events, latched and 10 Hz topics) and `close` writes all journals merged in log-time order, the
 tap fed in that order too. A recorder killed before has left the journals: `merge_journals`.
@@ -42,6 +42,7 @@ from mcap.writer import CompressionType, Writer
 from walkman_locomotion.recording.journal import JournalWriter, read_journal
 from walkman_locomotion.recording.tf_writer import TfWriterConfig
 from walkman_msgs_py import schemas
+from walkman_msgs_py.cdr import stamp_ns
 from walkman_msgs_py.errors import ContractError
 
 log = logging.getLogger(__name__)
@@ -53,8 +54,6 @@ _COMPRESSION = {
     "lz4": CompressionType.LZ4,
     "none": CompressionType.NONE,
 }
-_STAMP = struct.Struct("<iI")
-_STAMP_BE = struct.Struct(">iI")
 
 
 @dataclass(frozen=True)
@@ -92,12 +91,6 @@ class RecorderConfig:
             )
         if self.chunk_size <= 0 or self.depth <= 0 or self.discovery_period <= 0:
             raise ValueError("chunk_size, depth and discovery_period must be > 0")
-
-
-def cdr_stamp_ns(data: bytes) -> int:
-    """Nanoseconds of the builtin_interfaces/Time that starts a CDR payload (after its header)."""
-    sec, nsec = (_STAMP if data[1] & 1 else _STAMP_BE).unpack_from(data, 4)
-    return sec * 1_000_000_000 + nsec
 
 
 class Tap(Protocol):
@@ -202,7 +195,7 @@ class McapRecorder:
 
     def set_clock(self, data: bytes) -> None:
         """Note the time of a serialized rosgraph_msgs/Clock (used for unstamped messages)."""
-        self._clock_ns = cdr_stamp_ns(data)
+        self._clock_ns = stamp_ns(data)
         if self.cpu_at_first is None:
             self.cpu_at_first = time.process_time()
         if not self._clocked:
@@ -233,7 +226,7 @@ class McapRecorder:
                 self._queue.popleft()
                 topic, type_name, stamped = self._channels[cid]
                 try:
-                    t = cdr_stamp_ns(data) if stamped else clock_ns
+                    t = stamp_ns(data) if stamped else clock_ns
                 except struct.error:
                     t = clock_ns
                 if self._journals:
@@ -337,7 +330,7 @@ class McapRecorder:
         with self._lock:
             if self._journals:
                 self._merge()
-            self._writer.finish()
+            self._writer.finish()  # type: ignore[no-untyped-call]  # mcap's Writer: unannotated
             self._stream.close()
             self._closed = True
         log.info("wrote %s: %s", self.path, self.counts)

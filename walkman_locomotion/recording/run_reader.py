@@ -1,54 +1,24 @@
-"""Read a run's MCAP (ROS 2 profile) without rclpy: topic times, counts and decoded messages.
+"""A run's `run.mcap` as topic times, counts and decoded messages (cached), read by `mcap_io`.
 
-Messages decode from the schemas embedded in the file (`mcap_ros2`). A file whose recorder was
-killed has no summary section; it is read record by record up to the last complete chunk
-(`complete` is False then) and `recover_mcap` rewrites it into a finalized file.
+Messages decode from the schemas embedded in the file (`mcap_ros2`, through `mcap_io`). A file
+whose recorder was killed has no summary section; it is read record by record up to the last
+complete chunk (`complete` is False then) and `mcap_io.recover_mcap` rewrites it into a
+finalized file (`is_complete` and `recover_mcap` are `mcap_io`'s, named here for the run
+summary).
 """
 
 from __future__ import annotations
 
-import logging
-import struct
-from collections.abc import Iterator
 from functools import cached_property
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from mcap.exceptions import McapError
-from mcap.reader import make_reader
-from mcap.records import Channel, Message, Schema
-from mcap.stream_reader import StreamReader
-from mcap.writer import Writer
-from mcap_ros2.decoder import DecoderFactory
 
-log = logging.getLogger(__name__)
+from walkman_locomotion.recording import mcap_io
+from walkman_locomotion.recording.mcap_io import is_complete, recover_mcap
 
 NS = 1e-9
-_TRUNCATION_ERRORS = (McapError, EOFError, struct.error, ValueError)
-
-
-def is_complete(path: Path) -> bool:
-    """True if the MCAP file has a readable summary (the writer called finish())."""
-    try:
-        with open(path, "rb") as f:
-            return make_reader(f).get_summary() is not None
-    except _TRUNCATION_ERRORS:
-        return False
-    except Exception as e:  # noqa: BLE001 - mcap raises internal errors (e.g. EndOfFile) on truncation
-        log.debug("mcap summary unreadable: %r", e)
-        return False
-
-
-def iter_records_tolerant(path: Path) -> Iterator[Schema | Channel | Message]:
-    """Schemas, channels and messages of a maybe truncated file, up to its last complete chunk."""
-    with open(path, "rb") as f:
-        try:
-            for record in StreamReader(f).records:
-                if isinstance(record, (Schema, Channel, Message)):
-                    yield record
-        except Exception as e:  # noqa: BLE001 - any error past the last whole record = truncation
-            log.info("%s: truncated after the last complete record (%s)", path, type(e).__name__)
 
 
 class RunRecording:
@@ -71,33 +41,17 @@ class RunRecording:
         self.complete = is_complete(p)
         self._decoded: dict[str, list[tuple[float, Any]]] = {}
 
-    def _iter(
-        self, topics: list[str] | None = None
-    ) -> Iterator[tuple[Schema | None, Channel, Message]]:
-        if self.complete:
-            with open(self.path, "rb") as f:
-                yield from make_reader(f).iter_messages(topics=topics, log_time_order=True)
-            return
-        schemas: dict[int, Schema] = {}
-        channels: dict[int, Channel] = {}
-        for r in iter_records_tolerant(self.path):
-            if isinstance(r, Schema):
-                schemas[r.id] = r
-            elif isinstance(r, Channel):
-                channels[r.id] = r
-            elif r.channel_id in channels:
-                ch = channels[r.channel_id]
-                if topics is None or ch.topic in topics:
-                    yield schemas.get(ch.schema_id), ch, r
+    def _raw(self, topics: list[str] | None = None) -> Any:
+        return mcap_io.iter_raw(self.path, topics, tolerant=not self.complete)
 
     @cached_property
     def _index(self) -> tuple[dict[str, str], dict[str, np.ndarray]]:
         """One pass without decoding: topic -> type, topic -> sorted log times [s]."""
         types: dict[str, str] = {}
         times: dict[str, list[int]] = {}
-        for schema, ch, msg in self._iter():
-            types.setdefault(ch.topic, schema.name if schema else "")
-            times.setdefault(ch.topic, []).append(msg.log_time)
+        for raw in self._raw():
+            types.setdefault(raw.topic, raw.type)
+            times.setdefault(raw.topic, []).append(raw.log_time)
         return types, {k: np.sort(np.asarray(v, dtype=np.int64)) * NS for k, v in times.items()}
 
     @property
@@ -124,41 +78,20 @@ class RunRecording:
         return float(t.min()), float(t.max())
 
     def messages(self, topic: str) -> list[tuple[float, Any]]:
-        """(log time [s], decoded message) of `topic` in time order (cached)."""
+        """(log time [s], decoded message) of `topic` in time order (cached).
+
+        Messages without a decodable schema are left out.
+        """
         if topic not in self._decoded:
-            factory = DecoderFactory()
-            decoders: dict[int, Any] = {}
+            decoders = mcap_io.Decoders()
             out: list[tuple[float, Any]] = []
-            for schema, ch, msg in self._iter([topic]):
-                if schema is None:
-                    continue
-                if schema.id not in decoders:
-                    decoders[schema.id] = factory.decoder_for(ch.message_encoding, schema)
-                out.append((msg.log_time * NS, decoders[schema.id](msg.data)))
+            for raw in self._raw([topic]):
+                decode = decoders.decoder(raw)
+                if decode is not None:
+                    out.append((raw.log_time * NS, decode(raw.data)))
             out.sort(key=lambda x: x[0])
             self._decoded[topic] = out
         return self._decoded[topic]
 
 
-def recover_mcap(src: Path, dst: Path) -> int:
-    """Rewrite the readable part of a (truncated) MCAP into a finalized file; returns its count."""
-    n = 0
-    with open(dst, "wb") as f:
-        w = Writer(f)
-        w.start(profile="ros2", library="walkman recover_mcap")
-        schema_ids: dict[int, int] = {}
-        channel_ids: dict[int, int] = {}
-        for r in iter_records_tolerant(src):
-            if isinstance(r, Schema):
-                schema_ids[r.id] = w.register_schema(r.name, r.encoding, r.data)
-            elif isinstance(r, Channel):
-                channel_ids[r.id] = w.register_channel(
-                    r.topic, r.message_encoding, schema_ids.get(r.schema_id, 0), dict(r.metadata)
-                )
-            elif r.channel_id in channel_ids:
-                w.add_message(
-                    channel_ids[r.channel_id], r.log_time, r.data, r.publish_time, r.sequence
-                )
-                n += 1
-        w.finish()
-    return n
+__all__ = ["RunRecording", "is_complete", "recover_mcap"]

@@ -4,8 +4,8 @@ A tap of the recorder's writer thread (`McapRecorder(tap=TfWriter())`): it sees 
 messages of its input topics as they are written and returns new serialized messages for the same
 file. No rclpy and no tf2_msgs package: messages decode and encode with `mcap_ros2` from the ros2msg
 schema text (`walkman_msgs_py.schemas`, which bundles tf2_msgs/msg/TFMessage), except on the hot
-path: `/joint_states` is read and `/tf` written by `walkman_msgs_py.cdr` (~5x faster, the same
-bytes).
+path: `/joint_states` is read and `/tf` written by `walkman_msgs_py.cdr` (the same bytes, several
+times faster than the generic codec).
 
 Tree (REP-105): `world -> odom -> base_link -> every URDF link`.
 
@@ -35,6 +35,7 @@ from walkman_locomotion.tools.report import foxglove
 from walkman_locomotion.tools.report.foxglove import RobotKinematics, se3_from_pose, transform
 from walkman_msgs_py import cdr, frames, schemas, topics
 from walkman_msgs_py.errors import ContractError
+from walkman_msgs_py.time import nanoseconds_to_stamp_fields, stamp_to_nanoseconds
 
 TF = "/tf"
 TF_STATIC = "/tf_static"
@@ -207,8 +208,11 @@ class TfWriter:
     @staticmethod
     def _header(header: Any, t_ns: int) -> tuple[int, dict[str, Any]]:
         """(t_ns or else the header's stamp [ns], marker header in the message's frame)."""
-        t_ns = t_ns or foxglove.stamp_ns(header)
-        return t_ns, {"stamp": foxglove.stamp(t_ns), "frame_id": header.frame_id or frames.ODOM}
+        t_ns = t_ns or stamp_to_nanoseconds(header.stamp)
+        return t_ns, {
+            "stamp": nanoseconds_to_stamp_fields(t_ns),
+            "frame_id": header.frame_id or frames.ODOM,
+        }
 
     def _on_plan(self, t_ns: int, clock_ns: int, data: bytes) -> list[Output]:
         plan = self.decode(topics.ACTIVE_PLAN.name, data)
@@ -221,6 +225,8 @@ class TfWriter:
 
     def _on_com_path(self, t_ns: int, clock_ns: int, data: bytes) -> list[Output]:
         path = self.decode(topics.COM_PATH.name, data)
-        stamp, header = self._header(path.header, foxglove.stamp_ns(path.header) or clock_ns)
+        stamp, header = self._header(
+            path.header, stamp_to_nanoseconds(path.header.stamp) or clock_ns
+        )
         marker = foxglove.com_path_marker(path, header, self.config.com_path_width)
         return [(MARKERS, stamp, self.encode(MARKERS_TYPE, {"markers": [marker]}))]

@@ -1,5 +1,7 @@
-"""Contact and actuation metrics measured on the recorded sensors: CoP in the sole, friction use,
-torque limits, foot lift and slip, CoM drift and tracking, joint excursion.
+"""Contact and actuation metrics measured on the recorded sensors.
+
+CoP in the sole, friction use, torque limits, foot lift and slip, CoM drift and tracking, joint
+excursion.
 
 They read what a robot measures (/l_foot_ft, /r_foot_ft, /joint_states) and, for foot slip and the
 `source: ground_truth` CoM metrics, the ground-truth pelvis (/ground_truth/odom) with forward
@@ -10,6 +12,7 @@ estimate. Registered on import by `criteria.py`.
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 from functools import lru_cache
 from typing import Any
 
@@ -28,7 +31,10 @@ SENSORS = ("l_foot_ft", "r_foot_ft")
 
 
 def _foot_size(scenario: Scenario) -> tuple[float, float]:
-    return tuple(scenario.robot.foot_size) if scenario.robot.foot_size else wd.DEFAULT_FOOT_SIZE
+    if not scenario.robot.foot_size:
+        return wd.DEFAULT_FOOT_SIZE
+    length, width = scenario.robot.foot_size  # a pair from YAML may be a list
+    return (length, width)
 
 
 @lru_cache(maxsize=4)
@@ -43,7 +49,8 @@ def _sensor_in_sole(scenario: Scenario, side: int) -> np.ndarray:
     pin.framesForwardKinematics(model, data, pin.neutral(model))
     sole = data.oMf[model.getFrameId(SOLES[side])]
     sensor = data.oMf[model.getFrameId(SENSORS[side])]
-    return (sole.inverse() * sensor).translation
+    offset: np.ndarray = (sole.inverse() * sensor).translation
+    return offset
 
 
 def _wrenches(run: RunRecording, side: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -62,7 +69,8 @@ def _outside(xy: np.ndarray, rect: tuple[float, float, float, float]) -> np.ndar
     x_min, x_max, y_min, y_max = rect
     dx = np.maximum(np.maximum(x_min - xy[:, 0], xy[:, 0] - x_max), 0.0)
     dy = np.maximum(np.maximum(y_min - xy[:, 1], xy[:, 1] - y_max), 0.0)
-    return np.hypot(dx, dy)
+    distance: np.ndarray = np.hypot(dx, dy)
+    return distance
 
 
 @metric("cop_outside_sole", unit="m")
@@ -71,8 +79,8 @@ def cop_outside_sole(
 ) -> float:
     """Max distance of a loaded foot's measured CoP outside its sole rectangle (0: always inside).
 
-    CoP from the ankle F/T wrench moved to the sole: tau_sole = tau + r x f, p = (-tau_y, tau_x) / f_z,
-    for samples with f_z > min_force [N] and t >= after [s].
+    CoP from the ankle F/T wrench moved to the sole: tau_sole = tau + r x f,
+    p = (-tau_y, tau_x) / f_z, for samples with f_z > min_force [N] and t >= after [s].
     """
     worst = 0.0
     for side in (0, 1):
@@ -130,7 +138,7 @@ def torque_limit_ratio(run: RunRecording, scenario: Scenario) -> float:
     """Max over joints and time of |tau| / torque limit on /joint_states (<= 1: within limits)."""
     _, names, _, tau = _joint_arrays(run)
     limits = wd.joint_limits(scenario.robot.variant)
-    effort = dict(zip(limits.names, limits.effort))
+    effort = dict(zip(limits.names, limits.effort, strict=True))
     if tau.size == 0:
         raise MetricError("/joint_states carries no effort")
     return float(np.max(np.abs(tau) / np.array([effort[n] for n in names])))
@@ -140,7 +148,10 @@ def torque_limit_ratio(run: RunRecording, scenario: Scenario) -> float:
 def joint_excursion(
     run: RunRecording, scenario: Scenario, *, joints: str, after: float = 0.0
 ) -> float:
-    """Peak |q(t) - q(t0)| over the joints whose names match the regex `joints`, t0 = first t >= after."""
+    """Peak |q(t) - q(t0)| over the joints whose names match the regex `joints`.
+
+    t0 is the first sample time >= `after` [s].
+    """
     t, names, q, _ = _joint_arrays(run)
     cols = [i for i, n in enumerate(names) if re.fullmatch(joints, n)]
     if not cols:
@@ -149,7 +160,7 @@ def joint_excursion(
     return float(np.abs(sel - sel[0]).max())
 
 
-STATS = {
+STATS: dict[str, Callable[[np.ndarray], Any]] = {
     "mean": np.mean,
     "median": np.median,
     "max": np.max,
@@ -219,8 +230,10 @@ def _pose_array(pose: Any) -> np.ndarray:
 def ground_truth_configurations(
     run: RunRecording, scenario: Scenario
 ) -> tuple[np.ndarray, np.ndarray]:
-    """(t, true Pinocchio configurations (n, nq)) at each /joint_states sample: the base pose of
-    /ground_truth/odom (the first sample at or after t, i.e. the same tick) + the encoders.
+    """(t, true Pinocchio configurations (n, nq)) at each /joint_states sample.
+
+    The base pose of /ground_truth/odom (the first sample at or after t, i.e. the same tick) plus
+    the encoders.
     """
     gt = _require(run, GROUND_TRUTH)
     t_gt = np.array([m[0] for m in gt])
@@ -240,8 +253,9 @@ def ground_truth_com(run: RunRecording, scenario: Scenario) -> tuple[np.ndarray,
 
 
 def _odom_from_world(run: RunRecording) -> pin.SE3:
-    """Odom <- world from the first /estimated_state base pose and the true one of the same tick:
-    the frames as the estimator anchored them at its start (its later drift is not removed).
+    """Odom <- world from the first /estimated_state base pose and the true one of the same tick.
+
+    The frames as the estimator anchored them at its start (its later drift is not removed).
     """
     est = _require(run, "/estimated_state")
     gt = _require(run, GROUND_TRUTH)
@@ -320,7 +334,7 @@ def com_tracking_rms(
 
 
 def sole_positions(run: RunRecording, scenario: Scenario) -> tuple[np.ndarray, np.ndarray]:
-    """(t, world sole positions (n, 2, 3)) from ground-truth pelvis + encoders (forward kinematics)."""
+    """(t, world sole positions (n, 2, 3)) from the ground-truth pelvis and encoders (FK)."""
     model = _model(scenario.robot.variant, _foot_size(scenario))
     data = model.createData()
     t, Q = ground_truth_configurations(run, scenario)  # noqa: N806
@@ -354,8 +368,14 @@ def foot_slip(run: RunRecording, scenario: Scenario, *, min_force: float = 100.0
 
 @metric("base_travel", unit="m")
 def base_travel(run: RunRecording, scenario: Scenario, *, axis: str = "x") -> float:
-    """Ground-truth pelvis displacement from the first to the last sample along `axis` ('x', 'y')."""
+    """Ground-truth pelvis displacement [m] from the first to the last sample along `axis`.
+
+    `axis` is 'x' or 'y'.
+    """
     msgs = _require(run, GROUND_TRUTH)
     i = {"x": 0, "y": 1}[axis]
-    get = (lambda m: m.pose.pose.position.x) if i == 0 else (lambda m: m.pose.pose.position.y)
+
+    def get(m: Any) -> Any:
+        return m.pose.pose.position.x if i == 0 else m.pose.pose.position.y
+
     return float(get(msgs[-1][1]) - get(msgs[0][1]))

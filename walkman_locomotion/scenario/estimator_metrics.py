@@ -10,6 +10,8 @@ estimator's drift: leg odometry through contact switches, slip, pushes. Register
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -21,7 +23,9 @@ from walkman_locomotion.scenario.schema import Scenario
 ESTIMATE = "/estimated_state"
 
 
-def _poses(msgs: list, get) -> tuple[np.ndarray, np.ndarray]:  # noqa: ANN001
+def _poses(
+    msgs: list[tuple[float, Any]], get: Callable[[Any], Any]
+) -> tuple[np.ndarray, np.ndarray]:
     """(t (n,), [x y z qx qy qz qw] (n, 7)) of the poses `get(msg)`."""
     t = np.array([m[0] for m in msgs])
     out = np.empty((len(msgs), 7))
@@ -33,15 +37,17 @@ def _poses(msgs: list, get) -> tuple[np.ndarray, np.ndarray]:  # noqa: ANN001
 
 def _yaw(xyzw: np.ndarray) -> np.ndarray:
     x, y, z, w = xyzw.T
-    return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    yaw: np.ndarray = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    return yaw
 
 
 def estimate_errors(
     run: RunRecording, after: float = 0.0
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(t, pelvis position error (n, 3) [m], yaw error (n,) [rad]) of the estimate at the ticks
-    that have both, from the first common tick at or after `after`: est displacement (in world
-    axes) minus the true one.
+    """(t, pelvis position error (n, 3) [m], yaw error (n,) [rad]) of the estimate.
+
+    At the ticks that have both, from the first common tick at or after `after`: the estimated
+    displacement (in world axes) minus the true one.
     """
     t_e, est = _poses(_require(run, ESTIMATE), lambda m: m.base_pose)
     t_g, gt = _poses(_require(run, GROUND_TRUTH), lambda m: m.pose.pose)
@@ -61,8 +67,10 @@ def estimate_errors(
 def base_estimate_error(
     run: RunRecording, scenario: Scenario, *, after: float = 0.0, horizontal: bool = False
 ) -> float:
-    """Max distance between the estimated and the true pelvis displacement since the first tick
-    at or after `after` [s] (/estimated_state vs /ground_truth/odom); horizontal: x, y only.
+    """Max distance between the estimated and the true pelvis displacement [m].
+
+    Since the first tick at or after `after` [s] (/estimated_state vs /ground_truth/odom);
+    horizontal: x, y only.
     """
     _, err, _ = estimate_errors(run, after)
     return float(np.max(np.linalg.norm(err[:, :2] if horizontal else err, axis=1)))

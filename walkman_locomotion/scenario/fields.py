@@ -19,7 +19,9 @@ class UniqueKeyLoader(yaml.SafeLoader):
     """SafeLoader that rejects duplicate mapping keys (PyYAML silently keeps the last)."""
 
 
-def _construct_mapping(loader: UniqueKeyLoader, node: yaml.MappingNode, deep: bool = False) -> dict:
+def _construct_mapping(
+    loader: UniqueKeyLoader, node: yaml.MappingNode, deep: bool = False
+) -> dict[Any, Any]:
     keys = set()
     for key_node, _ in node.value:
         key = loader.construct_object(key_node, deep=deep)
@@ -48,7 +50,7 @@ class FieldReader:
 
     def mapping(
         self, v: Any, path: str, required: Iterable[str] = (), optional: Iterable[str] = ()
-    ) -> dict:
+    ) -> dict[str, Any]:
         """A mapping with all `required` keys and no key outside required + optional."""
         req, opt = list(required), list(optional)
         if not isinstance(v, dict):
@@ -95,7 +97,7 @@ class FieldReader:
             raise self.error(path, f"one of {opts}" if opts else "a string", v)
         return v
 
-    def seq(self, v: Any, path: str) -> list:
+    def seq(self, v: Any, path: str) -> list[Any]:
         """A list (None -> [])."""
         if v is None:
             return []
@@ -110,7 +112,12 @@ def join(path: str, key: str) -> str:
 
 
 def opt(
-    ctx: FieldReader, d: dict, key: str, path: str, default: Any, parse: Callable[[Any, str], Any]
+    ctx: FieldReader,
+    d: dict[str, Any],
+    key: str,
+    path: str,
+    default: Any,
+    parse: Callable[[Any, str], Any],
 ) -> Any:
     """`parse(d[key])` if the key is present and not null, else `default`."""
     return parse(d[key], join(path, key)) if key in d and d[key] is not None else default

@@ -60,7 +60,10 @@ def _robot(ctx: FieldReader, v: Any, path: str) -> RobotSpec:
 
 def _physics(ctx: FieldReader, v: Any, path: str) -> PhysicsSpec:
     d = ctx.mapping(v, path, optional=("rate", "control_rate", "friction"))
-    positive = lambda x, p: ctx.number(x, p, 0.0, strict_lo=True)  # noqa: E731
+
+    def positive(x: Any, p: str) -> float:
+        return ctx.number(x, p, 0.0, strict_lo=True)
+
     rate = opt(ctx, d, "rate", path, 1000.0, positive)
     control = opt(ctx, d, "control_rate", path, 1000.0, positive)
     ratio = rate / control
@@ -84,7 +87,10 @@ def _terrain(ctx: FieldReader, v: Any, path: str) -> TerrainSpec:
     kind = ctx.string(v["type"], join(path, "type"), sorted(_TERRAIN_KEYS))
     required, optional = _TERRAIN_KEYS[kind]
     d = ctx.mapping(v, path, ("type", *required), optional)
-    positive = lambda x, p: ctx.number(x, p, 0.0, strict_lo=True)  # noqa: E731
+
+    def positive(x: Any, p: str) -> float:
+        return ctx.number(x, p, 0.0, strict_lo=True)
+
     if kind == "flat":
         return FlatTerrain()
     if kind == "box":
@@ -117,7 +123,7 @@ def _disturbance(ctx: FieldReader, v: Any, path: str) -> Disturbance:
             d,
             "torque",
             path,
-            (0.0, 0.0, 0.0),  # type: ignore[arg-type]
+            (0.0, 0.0, 0.0),
             lambda x, p: ctx.vector(x, p, 3, "[tx, ty, tz] in N m"),
         ),
     )
@@ -208,7 +214,11 @@ def _nodes(ctx: FieldReader, v: Any, path: str, known: Iterable[str]) -> dict[st
 
 
 def _with_args(
-    ctx: FieldReader, d: dict, path: str, fn: Callable[..., Any], reserved: tuple[str, ...]
+    ctx: FieldReader,
+    d: dict[str, Any],
+    path: str,
+    fn: Callable[..., Any],
+    reserved: tuple[str, ...],
 ) -> dict[str, Any]:
     args = {k: x for k, x in d.items() if k not in reserved}
     problems = criteria.arg_problems(fn, args)

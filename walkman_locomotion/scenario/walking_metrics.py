@@ -23,6 +23,7 @@ from walkman_locomotion.recording.run_reader import RunRecording
 from walkman_locomotion.scenario.contact_metrics import FT_TOPICS, SIDES, SOLES, _foot_size, _model
 from walkman_locomotion.scenario.criteria import GROUND_TRUTH, MetricError, _require, metric
 from walkman_locomotion.scenario.schema import Scenario
+from walkman_msgs_py.time import stamp_to_nanoseconds
 
 STATUS_CODES = {"started": 0, "completed": 1, "rejected": 2}  # walkman_msgs/FootstepStatus
 
@@ -86,7 +87,7 @@ def yaw_change(run: RunRecording, scenario: Scenario, *, after: float = 0.0) -> 
 
 @metric("final_speed", unit="m/s")
 def final_speed(run: RunRecording, scenario: Scenario, *, window: float = 0.5) -> float:
-    """Max horizontal ground-truth pelvis speed over the last `window` s (standing: ~0)."""
+    """Max horizontal ground-truth pelvis speed over the last `window` s (standing: near 0)."""
     msgs = _require(run, GROUND_TRUTH)
     t_end = msgs[-1][0]
     v = [
@@ -147,10 +148,7 @@ def touchdown_yaw_error(run: RunRecording, scenario: Scenario) -> float:
 
 
 def _by_stamp(run: RunRecording, topic: str) -> dict[int, Any]:
-    return {
-        m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec: m
-        for _, m in _require(run, topic)
-    }
+    return {stamp_to_nanoseconds(m.header.stamp): m for _, m in _require(run, topic)}
 
 
 @metric("zmp_support_margin", unit="m")
@@ -233,9 +231,10 @@ def foot_spin(
                 continue
             R = data.oMf[ids[side]].rotation
             yaw = math.atan2(R[1, 0], R[0, 0])
-            if anchor[side] is None:
-                anchor[side] = yaw
-            worst = max(worst, abs(math.remainder(yaw - anchor[side], 2 * math.pi)))
+            start = anchor[side]
+            if start is None:
+                start = anchor[side] = yaw
+            worst = max(worst, abs(math.remainder(yaw - start, 2 * math.pi)))
     return worst
 
 

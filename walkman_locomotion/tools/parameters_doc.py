@@ -1,4 +1,6 @@
-"""Write docs/parameters.md, every node's ROS parameters: `python -m walkman_locomotion.tools.parameters_doc`.
+"""Write docs/parameters.md, every node's ROS parameters.
+
+Run `python -m walkman_locomotion.tools.parameters_doc`.
 
 One table per registered node (`registry.NODE_MODULES`), from its config dataclasses: the dotted
 parameter name, type, default and the comment beside the field in the source (units in [..]).
@@ -66,8 +68,10 @@ def _attribute_docs(doc: str) -> dict[str, str]:
 
 
 def _comments(cls: type) -> dict[str, str]:
-    """Field name -> its meaning: the class docstring's Attributes entry, else the comment lines
-    just above the field, then the comment on its line (units) ('' if none).
+    """Field name -> its meaning ('' if none).
+
+    The class docstring's Attributes entry, else the comment lines just above the field, then the
+    comment on its line (units).
     """
     documented = _attribute_docs(inspect.getdoc(cls) or "")
     try:
@@ -84,7 +88,8 @@ def _comments(cls: type) -> dict[str, str]:
     for item in node.body:  # type: ignore[attr-defined]
         if not (isinstance(item, ast.AnnAssign) and isinstance(item.target, ast.Name)):
             continue
-        above, k = [], item.lineno - 1
+        above: list[str] = []
+        k = item.lineno - 1
         while k >= 1 and lines[k - 1].strip().startswith("#"):
             above.insert(0, line_comments.get(k, ""))
             k -= 1
@@ -106,10 +111,10 @@ def _type_name(hint: Any) -> str:
     return getattr(hint, "__name__", str(hint))
 
 
-def _default(f: dataclasses.Field) -> Any:
+def _default(f: dataclasses.Field[Any]) -> Any:
     if f.default is not dataclasses.MISSING:
         return f.default
-    return f.default_factory()  # type: ignore[misc]
+    return f.default_factory()  # type: ignore[operator]  # not MISSING: config fields have defaults
 
 
 def _rows(cls: type, prefix: str = "", defaults: Any = None) -> list[tuple[str, str, str, str]]:

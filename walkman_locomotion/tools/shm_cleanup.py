@@ -3,8 +3,8 @@
 Fast DDS' shared-memory transport keeps each segment and port in /dev/shm as `fastrtps_<name>`,
 with a lock file `fastrtps_<name>_el` its owner holds an exclusive flock on while it lives (and
 `sem.fastrtps_<port>_mutex` for ports). A SIGKILLed process cannot remove them; a later
-participant that opens such a port waits for the dead listener: delivery stalls of ~334 ms were
-seen here until the zombies were removed. A lock file nobody holds marks a zombie, which is what
+participant that opens such a port waits for the dead listener, and delivery stalls until the
+zombies are removed. A lock file nobody holds marks a zombie, which is what
 Fast DDS' own `fastdds shm clean` removes too; this does the same without the fastdds CLI (not
 in the wheels), and removes files left with no lock file at all (a port re-created by a writer
 for a dead reader, a mutex of a removed port). Live processes' files are never touched: their
@@ -12,11 +12,11 @@ lock is held.
 
 Only when no ROS 2 process is starting or running: `walkman shm-clean`, the test suite at its
 start, and after each test when no participant is alive (`only_when_idle`: every lock file on the
-machine unheld; the suite's kill tests make zombies mid-run). Run automatically at every
-process-group start and after every killed node, it broke CI: it held a zombie port's lock while
-a new participant took that port ("Failed init_port ... open_and_lock_file failed"), and a live
+machine unheld; the suite's kill tests make zombies mid-run). It is not run at every
+process-group start or after every killed node: it would hold a zombie port's lock while a new
+participant takes that port ("Failed init_port ... open_and_lock_file failed"), and a live
 process keeps its mapping of a port removed under it, so a new participant that reuses the port
-number never hears from it.
+number would never hear from it.
 """
 
 from __future__ import annotations

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pathlib
 from types import SimpleNamespace
 
-from walkman_locomotion.nodes import common
+from walkman_locomotion.nodes import runtime
 from walkman_locomotion.orchestrator.launch import plan_run
 from walkman_locomotion.orchestrator.registry import NODE_MODULES, NODE_READY, RECORDER, SIM_BRIDGE
 from walkman_locomotion.scenario.loader import load_scenario
@@ -14,7 +14,7 @@ ROOT = next(p for p in pathlib.Path(__file__).resolve().parents if (p / "pyproje
 
 
 def test_the_orchestrator_waits_for_the_line_the_nodes_print() -> None:
-    assert NODE_READY == common.READY
+    assert NODE_READY == runtime.READY
     for key in ("standing_controller", "wbc", "scenario", "mpc_planner", "footstep_planner"):
         assert NODE_MODULES[key].ready_line == NODE_READY, key
 
@@ -45,8 +45,8 @@ def test_unmatched_publishers_ignores_rclpys_own() -> None:
             pub("/wbc/diagnostics", 2),
         ]
     )
-    assert common.unmatched_publishers(node, 0) == []
-    assert common.unmatched_publishers(node, 2) == ["/joint_command"]
+    assert runtime.unmatched_publishers(node, 0) == []
+    assert runtime.unmatched_publishers(node, 2) == ["/joint_command"]
 
 
 def test_what_the_nodes_journal_the_recorder_merges_and_does_not_subscribe(

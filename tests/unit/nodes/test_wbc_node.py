@@ -89,7 +89,7 @@ def test_wbc_node_answers_every_state_with_its_stamp(context: rclpy.Context) -> 
 def test_wbc_node_answers_a_driver_that_publishes_the_joint_states_first(
     context: rclpy.Context,
 ) -> None:
-    """The node wakes for /joint_states only (nodes.common.subscribe_sensors); the IMU and F/T
+    """The node wakes for /joint_states only (nodes.runtime.SensorInput); the IMU and F/T
     a driver sends after it (here once the node had /joint_states) are taken by the retry
     timer, and every state is answered."""
     from rclpy.experimental import EventsExecutor

@@ -13,7 +13,6 @@ from rclpy.serialization import serialize_message
 from std_msgs.msg import String
 from test_recorder import clock, joint_state, odom
 
-from walkman_locomotion.nodes import common
 from walkman_locomotion.recording.journal import JournalWriter, journal_file, read_journal
 from walkman_locomotion.recording.recorder import McapRecorder
 from walkman_msgs_py.errors import ContractError
@@ -137,26 +136,3 @@ class FakeNode:
 
     def get_parameter(self, name: str) -> SimpleNamespace:
         return SimpleNamespace(value=self.params[name])
-
-
-def test_a_node_publishes_over_dds_and_journals_its_journal_topics(tmp_path: pathlib.Path) -> None:
-    path = tmp_path / "wbc.journal"
-    node = FakeNode(journal=str(path), journal_topics="/joint_command")
-    journal = common.journal_publications(node)
-    assert journal is not None
-    stamped = joint_state(7 * MS, 0.1)  # any stamped CDR will do for the journal
-    for pub in node.publishers:
-        pub.publish(stamped)
-    journal.close()
-    assert node.sent == [("/joint_command", stamped), ("/wbc/diagnostics", stamped)]
-    assert [(m.topic, m.log_time, m.data) for m in read_journal(path)] == [
-        ("/joint_command", 7 * MS, stamped)
-    ]
-    assert common.unmatched_publishers(node, 1) == ["/wbc/diagnostics"]  # the journaled: not
-
-
-def test_without_a_journal_parameter_a_node_is_left_as_it_is() -> None:
-    node = FakeNode()
-    publish = node.publishers[0].publish
-    assert common.journal_publications(node) is None
-    assert node.publishers[0].publish is publish and node.params["journal"] == ""

@@ -10,6 +10,7 @@ from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
 from walkman_locomotion.recording import mcap_io
+from walkman_msgs_py.time import message_stamp_nanoseconds
 
 TS = get_typestore(Stores.ROS2_JAZZY)
 Time = TS.types["builtin_interfaces/msg/Time"]
@@ -89,8 +90,8 @@ def test_iter_decoded_gives_fields_stamps_and_numeric_paths(rosbag2_mcap: Path) 
     clocks = [msg for raw, msg in decoded if raw.topic == "/clock"]
     assert list(states[3].name) == NAMES
     assert list(states[3].position) == pytest.approx([0.3, -0.6, 1.5])
-    assert mcap_io.stamp_ns(states[13]) == 6_300_000_000
-    assert mcap_io.stamp_ns(clocks[7]) == 7_000_000_000
+    assert message_stamp_nanoseconds(states[13]) == 6_300_000_000
+    assert message_stamp_nanoseconds(clocks[7]) == 7_000_000_000
     fields = mcap_io.numeric_fields(states[4])
     assert fields["position[1]"] == pytest.approx(-0.8)
     assert fields["effort[2]"] == pytest.approx(12.0)
@@ -106,7 +107,7 @@ def test_numeric_fields_of_rclpy_messages_matches_decoded_paths() -> None:
     fields = mcap_io.numeric_fields(msg)
     assert fields["wrench.force.z"] == 3.0
     assert fields["wrench.torque.x"] == 0.0
-    assert mcap_io.stamp_ns(msg) == 0
+    assert message_stamp_nanoseconds(msg) == 0
 
 
 def test_raw_writer_round_trip_is_readable_by_rosbags(rosbag2_mcap: Path, tmp_path: Path) -> None:

@@ -16,8 +16,10 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
-from walkman_locomotion.recording.recorder import McapRecorder, RecorderConfig, cdr_stamp_ns
-from walkman_locomotion.recording.run_reader import RunRecording, is_complete, recover_mcap
+from walkman_locomotion.recording.mcap_io import is_complete, recover_mcap
+from walkman_locomotion.recording.recorder import McapRecorder, RecorderConfig
+from walkman_locomotion.recording.run_reader import RunRecording
+from walkman_msgs_py import cdr
 
 NS = 1_000_000_000
 
@@ -160,9 +162,9 @@ def test_close_is_idempotent_and_counts(tmp_path: pathlib.Path) -> None:
 
 
 def test_cdr_stamp_both_endiannesses() -> None:
-    assert cdr_stamp_ns(clock(3 * NS + 7)) == 3 * NS + 7
+    assert cdr.stamp_ns(clock(3 * NS + 7)) == 3 * NS + 7
     big = b"\x00\x00\x00\x00" + struct.pack(">iI", 2, 5)
-    assert cdr_stamp_ns(big) == 2 * NS + 5
+    assert cdr.stamp_ns(big) == 2 * NS + 5
 
 
 def test_append_is_cheap(tmp_path: pathlib.Path) -> None:

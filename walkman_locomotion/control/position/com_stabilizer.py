@@ -18,10 +18,10 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from walkman_locomotion.estimation.base_state import quat_xyzw_to_matrix
 from walkman_locomotion.exceptions import ConfigError
 from walkman_locomotion.model.robot_model import WORLD_ALIGNED, RobotModel
 from walkman_msgs_py import frames
+from walkman_msgs_py.frames import quat_xyzw_to_matrix
 from walkman_msgs_py.records import JointCommandRecord, SensorReadings
 from walkman_msgs_py.validation import reorder
 
@@ -123,7 +123,8 @@ class ComStabilizer:
         p_com = pin.centerOfMass(model, data, q)  # also runs the forward kinematics
         pin.updateFramePlacements(model, data)
         anchor = np.mean([data.oMf[f].translation for f in self._stance_soles(stance)], axis=0)
-        return p_com - anchor
+        result: np.ndarray = p_com - anchor
+        return result
 
     def _stance_soles(self, stance: Stance) -> list[int]:
         return [f for f, s in zip(self._soles, stance, strict=True) if s]
@@ -171,7 +172,8 @@ class ComStabilizer:
     ) -> np.ndarray:
         """Joint revision k J_com^+ (C_d - C) of Eq. (5.1): `displacement` joints, bounded (nj,)."""
         dq = self.displacement(q, error, stance)[6:]
-        return np.clip(dq, -self.config.max_correction, self.config.max_correction)
+        result: np.ndarray = np.clip(dq, -self.config.max_correction, self.config.max_correction)
+        return result
 
     def solve_posture(
         self,

@@ -24,10 +24,10 @@ from enum import IntEnum
 import numpy as np
 import pinocchio as pin
 
-from walkman_locomotion.estimation.base_state import quat_xyzw_to_matrix
 from walkman_locomotion.exceptions import ConfigError
 from walkman_locomotion.model.robot_model import WORLD_ALIGNED, RobotModel
 from walkman_msgs_py import frames
+from walkman_msgs_py.frames import quat_xyzw_to_matrix
 from walkman_msgs_py.records import LEFT, RIGHT, JointCommandRecord, SensorReadings
 from walkman_msgs_py.validation import reorder
 
@@ -157,10 +157,12 @@ class CartesianImpedance:
         pin.updateFramePlacements(model, data)
         soles = [f for f, c in zip(self._soles, contact, strict=True) if c]
         if not soles:
-            return g[6:].copy()  # flying: hold the legs against gravity only
+            result: np.ndarray = g[6:].copy()
+            return result
         J_c = np.vstack([pin.getFrameJacobian(model, data, f, pin.LOCAL) for f in soles])  # noqa
         lam = np.linalg.lstsq(J_c[:, :6].T, g[:6], rcond=None)[0]
-        return g[6:] - J_c[:, 6:].T @ lam
+        result = g[6:] - J_c[:, 6:].T @ lam
+        return result
 
     def step(
         self,

@@ -159,7 +159,8 @@ def zmp_deviation(
     """
     c, v, a = (np.asarray(x, dtype=float) for x in (c, v, a))
     z = np.sqrt(r * r - c * c)  # (5.22)
-    return c - z**4 * a / ((g * z - c * a - v * v) * z * z - (c * v) ** 2)
+    result: np.ndarray = c - z**4 * a / ((g * z - c * a - v * v) * z * z - (c * v) ** 2)
+    return result
 
 
 def symmetric_duration(c0: float, v0: float, h: float, g: float = GRAVITY) -> float:

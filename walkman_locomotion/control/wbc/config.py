@@ -83,8 +83,8 @@ class WbcQpConfig:
     torque_weight_joints: tuple[str, ...] = ()
     torque_weights: tuple[float, ...] = ()  # [-] one per torque_weight_joints name
     w_regularization: float = 1e-6  # [-] on every decision variable, lambda in units of m g
-    #   (keeps H positive definite; in newtons it was a second force task pulling the feet's
-    #   tangential forces to equal shares, and w_force = 1.0 was tuned with it)
+    #   (keeps H positive definite; in newtons it would act as a second force task pulling the
+    #   feet's tangential forces to equal shares; w_force is tuned with this scaling)
 
     upper_body_prefixes: tuple[str, ...] = (  # joint name prefixes of the upper body
         "Waist",
@@ -100,13 +100,13 @@ class WbcQpConfig:
     )
     shoulder_prefixes: tuple[str, ...] = ("LSh", "RSh")  # and of the shoulders
 
-    # A failing tick must stay short: at 100 x 100 a fallen robot's QP ran 5448 inner iterations
-    # (0.2 s a tick). Walking needs <= 25 in all (p99 4), so 20 x 20 bounds a tick at 400.
+    # A failing tick must stay short: a fallen robot's QP can run thousands of inner iterations,
+    # while walking needs few, so 20 x 20 bounds a tick at 400 inner iterations.
     max_iterations: int = 20  # proxsuite outer (ALM) iteration cap
     max_inner_iterations: int = 20  # proxsuite inner iteration cap per outer iteration
     eps_abs: float = 1e-6  # proxsuite absolute tolerance
-    # solve over A's null space (control/equality_elimination.py; the same solution, about a
-    # third of the solve time); False, or A rank-deficient: the full QP with its equalities
+    # solve over A's null space (control/wbc/equality_elimination.py; the same solution, a smaller
+    # problem); False, or A rank-deficient: the full QP with its equalities
     eliminate_equalities: bool = True
 
     @property
@@ -217,14 +217,14 @@ class WbcConfig:
     # steps up land before the schedule's touch-down
     early_touchdown: bool = False
     # [s] a reference stamped before the tick is carried forward to it (second order, contact
-    # flags on schedule: control/reference_extrapolation.py), by at most this; 0: tracked as is
+    # flags on schedule: control/wbc/reference_extrapolation.py), by at most this; 0: tracked as is
     reference_extrapolation: float = 0.01
     # [s] from the state's stamp to when its command acts (a robot's bus; in lockstep the bridge's
     # `command_delay` ticks, set here by hand): the measured state and the reference are carried
-    # that far (the last QP's accelerations) before the QP (control/actuation_delay.py); 0: none
+    # that far (the last QP's accelerations) before the QP (control/wbc/actuation_delay.py); 0: none
     actuation_delay: float = 0.0
-    # the QP's model update, assembly and solve in the compiled kernel (control/native/; the same
-    # problem and solution); the Python QP if False or if the kernel cannot be built
+    # the QP's model update, assembly and solve in the compiled kernel (control/wbc/native/; the
+    # same problem and solution); the Python QP if False or if the kernel cannot be built
     native: bool = True
     qp: WbcQpConfig = field(default_factory=WbcQpConfig)
     joint: JointCommandConfig = field(default_factory=JointCommandConfig)

@@ -51,8 +51,10 @@ def cop_world(T: pin.SE3, wrench: np.ndarray) -> np.ndarray:  # noqa: N803
     """
     fz = wrench[2]
     if fz < MIN_FZ:
-        return T.translation.copy()
-    return T.act(np.array([-wrench[4] / fz, wrench[3] / fz, 0.0]))
+        result: np.ndarray = T.translation.copy()
+        return result
+    result = T.act(np.array([-wrench[4] / fz, wrench[3] / fz, 0.0]))
+    return result
 
 
 def zmp_world(placements: tuple[pin.SE3, pin.SE3], wrenches: np.ndarray) -> np.ndarray:
@@ -66,7 +68,7 @@ def zmp_of_world_wrenches(
     world: tuple[np.ndarray, np.ndarray], p: tuple[np.ndarray, np.ndarray]
 ) -> np.ndarray:
     """ZMP [m] (3,) of two wrenches as (2, 3) rows [f; m], world axes, at the sole origins p."""
-    # a dozen products: plain floats (np.cross alone costs ~20 us, a numpy scalar op ~0.1 us)
+    # a dozen products: plain floats (numpy's per-call overhead would exceed the arithmetic)
     (f_l, m_l), (f_r, m_r) = world[0].tolist(), world[1].tolist()
     pl, pr = p[0].tolist(), p[1].tolist()
     fz = f_l[2] + f_r[2]

@@ -4,10 +4,10 @@ One tick, `WholeBodyController.command(readings, reference)` (then `report()`: d
 estimate, off the command's critical path; `step` does both):
 
 1. `BaseStateEstimator`: floating base from IMU + leg odometry, contacts from F/T (odom)
-   (`config.native`: in the compiled kernel, `control/native/`, as step 2).
+   (`config.native`: in the compiled kernel, `control/wbc/native/`, as step 2).
 2. (`early_touchdown`: a descending swing foot the F/T finds loaded is a contact.)
    `RobotModel.update` at the estimate, then `WbcQP.solve` for [q_ddot, lambda] and tau (5.5-5.19)
-   (`config.native`: both in the compiled kernel, `control/native/`, when it is built).
+   (`config.native`: both in the compiled kernel, `control/wbc/native/`, when it is built).
 3. `JointCommandIntegrator`: tau_ref = tau, q_ref / v_ref integrated from q_ddot (App. A).
 
 Without a reference it holds the initial stance: the CoM over the centre of the two soles at its
@@ -22,6 +22,7 @@ from __future__ import annotations
 import logging
 import math
 import time
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -39,14 +40,11 @@ from walkman_locomotion.control.wbc.qp import WbcQP, WbcSolution
 from walkman_locomotion.control.wbc.reference_extrapolation import advanced
 from walkman_locomotion.control.wbc.stance import StanceHold
 from walkman_locomotion.control.wbc.tasks import WbcTargets, with_joints
-from walkman_locomotion.estimation.base_state import (
-    BaseState,
-    BaseStateEstimator,
-    quat_xyzw_to_matrix,
-)
+from walkman_locomotion.estimation.base_state import BaseState, BaseStateEstimator
 from walkman_locomotion.exceptions import InfeasibleQP, WalkmanError
 from walkman_locomotion.failure_log import FailureLog
 from walkman_locomotion.model.robot_model import RobotModel
+from walkman_msgs_py.frames import quat_xyzw_to_matrix
 from walkman_msgs_py.records import (
     INPUT_REJECTED,
     NO_REFERENCE,
@@ -139,7 +137,7 @@ class WholeBodyController:
         self._last_reference: LocomotionReferenceRecord | None = None
         self._last_targets: WbcTargets | None = None  # of _last_reference
         self._failure_log = FailureLog(_log, "ticks")
-        self._pending: tuple | None = None  # what `report` needs of the last `command`
+        self._pending: tuple[Any, ...] | None = None  # what `report` needs of the last `command`
 
     # -- targets ----------------------------------------------------------------------------------
 
@@ -157,6 +155,46 @@ class WholeBodyController:
             self._q_posture,
             reference.p_zmp,
         )
+
+    def _screened(
+        self, reference: LocomotionReferenceRecord | None
+    ) -> tuple[LocomotionReferenceRecord | None, bool]:
+        """The reference to follow this tick, and whether the one received was rejected.
+
+        A non-finite reference is dropped and the last good one (or the stance, None) is kept;
+        the record of the last tick again (planners publish slower) was checked then.
+        """
+        if reference is not None and reference is self._last_reference:
+            return reference, False
+        if reference is not None and not reference_is_finite(reference):
+            return self._last_reference, True
+        self._last_reference, self._last_targets = reference, None
+        return reference, False
+
+    def _tick_targets(
+        self,
+        reference: LocomotionReferenceRecord | None,
+        stance: StanceHold,
+        contact: tuple[bool, bool],
+        t_acts: float,
+    ) -> WbcTargets:
+        """The QP's targets at t_acts, when the command acts [s].
+
+        The reference's (made once per record), carried to t_acts by `reference_extrapolation`
+        (control/wbc/reference_extrapolation.py) and with early touch-downs as contacts; without a
+        reference, the stance held.
+        """
+        if reference is None:
+            return stance.at(t_acts)
+        if self._last_targets is None:
+            self._last_targets = self._targets(reference)
+        targets = self._last_targets
+        horizon = self.config.reference_extrapolation
+        if horizon > 0.0 and reference.t < t_acts:  # carried to when the command acts
+            targets = self._targets(advanced(reference, t_acts, horizon), targets.R_base)
+        if self.config.early_touchdown:
+            targets = self.early_touchdown.apply(targets, contact)
+        return targets
 
     # -- the tick ---------------------------------------------------------------------------------
 
@@ -201,31 +239,13 @@ class WholeBodyController:
                 c.sway_frequency,
                 c.sway_ramp,
             )
-        if reference is not None and reference is self._last_reference:
-            rejected = False  # the same record as the last tick (planners publish slower): checked
-        else:
-            rejected = reference is not None and not reference_is_finite(reference)
-            if rejected:  # a malformed reference is dropped: keep the last good one (or the stance)
-                reference = self._last_reference
-            else:
-                self._last_reference, self._last_targets = reference, None
+        reference, rejected = self._screened(reference)
         delay = self.config.actuation_delay
         t_acts = readings.t + delay  # when this command acts
         q, v = state.q, state.v
         if delay > 0.0 and self.last_solution is not None:  # the state it acts on
             q, v = carried_state(self.robot.model, q, v, self.last_solution.a, delay)
-        targets = None
-        if reference is not None:
-            if self._last_targets is None:
-                self._last_targets = self._targets(reference)
-            targets = self._last_targets
-            horizon = self.config.reference_extrapolation
-            if horizon > 0.0 and reference.t < t_acts:  # carried to when the command acts
-                targets = self._targets(advanced(reference, t_acts, horizon), targets.R_base)
-        if targets is None:
-            targets = self.stance.at(t_acts)
-        elif self.config.early_touchdown:
-            targets = self.early_touchdown.apply(targets, state.contact)
+        targets = self._tick_targets(reference, self.stance, state.contact, t_acts)
         self.qp.update_model(q, v)
         t1 = time.perf_counter()
         try:
@@ -256,7 +276,7 @@ class WholeBodyController:
         if pending is None:
             raise RuntimeError("report() before any command()")
         if isinstance(pending[0], WbcDiagnosticsRecord):  # a fallback tick: made by _fallback
-            return pending  # type: ignore[return-value]
+            return pending
         t, state, targets, sol, status, message, dynamics_time = pending
         T_l, T_r = self.qp.soles()  # noqa: N806 - valid until the next command()
         origins = (T_l.translation, T_r.translation)
@@ -294,8 +314,9 @@ class WholeBodyController:
     def _fallback(
         self, readings: SensorReadings, status: int, message: str, state: BaseState | None = None
     ) -> JointCommandRecord:
-        """A safe command (never NaN); diagnostics saying why for `report` (logged at most once
-        a second).
+        """A safe command (never NaN), with diagnostics saying why for `report`.
+
+        The reason is logged at most once a second.
         """
         t = readings.t
         self._failure_log.failed(t, f"wbc: {message}")

@@ -10,11 +10,11 @@ equalities A X = b on the nv + 12 unknowns. With A^T = Q R (Householder QR, Q = 
 
 for the stacked weighted task rows T X ~ r (H = T^T T + eps D^2, g = -T^T r). The same
 problem as the full one (same solution and inequality multipliers); proxsuite's update and solve
-on 12 unknowns and no equalities cost about a third of those on 30 and 18 (bench_wbc.py). Should
-A lose rank (it did not in any state tried: with both legs straight in double support its
-smallest singular value was 0.013, the largest 92), `factor` says so and the caller solves the
-full QP. The C++ twin is in control/native/wbc_kernel.cpp (the same steps; it skips the
-blocks of T and C that are zero by construction).
+on 12 unknowns and no equalities are cheaper than on 30 and 18 (bench/bench_wbc.py). A keeps
+full rank in the walking states, straight legs in double support included; should it lose rank,
+`factor` says so and the caller solves the full QP. The C++ twin is in
+control/wbc/native/wbc_kernel.cpp (the same steps; it skips the blocks of T and C that are zero by
+construction).
 """
 
 from __future__ import annotations
@@ -90,7 +90,8 @@ class EqualityElimination:
 
     def solution(self, z: np.ndarray) -> np.ndarray:
         """The full solution x = x0 + Z z (a new array) of a reduced one z."""
-        return self.x0 + self.Z @ z
+        result: np.ndarray = self.x0 + self.Z @ z
+        return result
 
     def equality_multipliers(self, residual: np.ndarray) -> np.ndarray:
         """The equalities' multipliers y: A^T y = -residual, residual = H x + g + C^T z.

@@ -82,7 +82,7 @@ class JointCommandIntegrator:
             v_ref = v + dt * a
             tau_ref = tau + self.damping * v
         else:
-            q0 = self._q_ref + beta * (q - self._q_ref)  # type: ignore[operator]
+            q0 = self._q_ref + beta * (q - self._q_ref)
             v0 = self._v_ref + beta * (v - self._v_ref)
             v_ref = v0 + dt * a
             q_ref = q0 + dt * v0 + (0.5 * dt * dt) * a

@@ -21,7 +21,7 @@ wrench does differently from lambda (model error, estimation lag); see `WbcQpCon
 (The thesis writes the CoP bound as d_x <= m_y / f_z, d_y <= -m_x / f_z, the convention of the
 wrench the foot applies; here lambda is the ground's wrench on the foot, hence the signs.)
 The contact-wrench rows (friction, CoP, unilaterality) are constant matrices in the sole frames;
-a swinging foot only gets its bounds opened. The weighted tasks (`control/tasks/`, stacked rows
+a swinging foot only gets its bounds opened. The weighted tasks (`control/wbc/tasks/`, stacked rows
 scaled by sqrt(w_i), H = sum w_i A_i^T A_i + eps D^2, D = diag(1, ..., 1, 1 / (m g), ...)
 normalising lambda as the tasks do) are: centroidal momentum rate with a CoM PD (5.12-5.15),
 pelvis orientation and swing-foot poses (5.16-5.17), joint posture, contact force distribution by
@@ -139,58 +139,14 @@ class WbcQP:
         n_limits = nj if config.joint_limit_horizon > 0.0 else 0
         n_x, n_eq, n_in = nv + 12, 18, nj + 2 * _WRENCH_ROWS + n_limits
         sole_ids = (robot.frame_id(frames.LEFT_SOLE), robot.frame_id(frames.RIGHT_SOLE))
-        base_id = robot.frame_id(frames.BASE)
-        base_frame = robot.model.frames[base_id]
-        on_base = base_frame.parentJoint == 1 and np.allclose(
-            base_frame.placement.rotation, np.eye(3)
-        )
         m = config.cop_margin
         rects = tuple((r[0] + m, r[1] - m, r[2] + m, r[3] - m) for r in sole_rectangles)
-        centers = tuple(
-            np.array([(r[0] + r[1]) / 2, (r[2] + r[3]) / 2, 0.0]) for r in sole_rectangles
-        )
-        c = config
-        groups = (c.upper_body_prefixes, c.shoulder_prefixes)
-        names = robot.joint_names
-        weights = per_joint(names, c.w_posture, c.w_upper_body, c.w_shoulders, *groups)
-        kp = per_joint(names, c.posture_kp, c.upper_body_kp, c.posture_kp, *groups)
-        kd = per_joint(names, c.posture_kd, c.upper_body_kd, c.posture_kd, *groups)
-        w_torque = with_joints(
-            names,
-            np.full(len(names), c.w_torque),
-            c.torque_weight_joints,
-            c.torque_weights,
-            "torque_weight_joints",
-        )
-        tasks: tuple[Task, ...] = (
-            CentroidalMomentumTask(
-                c.com_kp,
-                c.com_kd,
-                c.angular_momentum_kd,
-                c.w_com,
-                c.w_com_z,
-                c.w_angular_momentum,
-                c.w_com if c.w_com_y < 0.0 else c.w_com_y,
-            ),
-            OrientationTask(base_id, c.base_kp, c.base_kd, c.w_base, on_base=on_base),
-            FootTask(0, sole_ids[0], c.foot_kp, c.foot_kd, c.w_foot),
-            FootTask(1, sole_ids[1], c.foot_kp, c.foot_kd, c.w_foot),
-            PostureTask(weights, kp, kd),
-            ForceDistributionTask(centers, c.w_force, c.w_force_tangential),  # type: ignore[arg-type]
-            JointTorqueTask(robot.tau_max * c.torque_limit_scale, w_torque),
-        )
+        tasks = _build_tasks(config, robot, sole_ids, sole_rectangles)
         rows = np.cumsum([0] + [t.dim for t in tasks])
-        C = np.zeros((n_in, n_x))  # noqa: N806
-        for i, rect in enumerate(rects):
-            r0 = nj + i * _WRENCH_ROWS
-            C[r0 : r0 + _WRENCH_ROWS, nv + 6 * i : nv + 6 * i + 6] = contact_wrench_rows(
-                rect, c.friction_pyramid
-            )
-        if n_limits:  # q_ddot of the joints, bounded per tick (`_joint_limit_bounds`)
-            C[n_in - nj :, 6:nv] = np.eye(nj)
+        C = _inequality_matrix(config, nv, nj, n_x, n_in, rects, n_limits)  # noqa: N806
         self.config, self.robot, self.tasks = config, robot, tasks
         self.n_x, self.n_eq, self.n_in = n_x, n_eq, n_in
-        self.rectangles = rects  # type: ignore[assignment]
+        self.rectangles = (rects[0], rects[1])
         self.sole_ids = sole_ids
         # the torque map tau = tau_map X + tau_bias is the torque-limit rows of C itself (5.8)
         self._ctx = TaskContext(robot, sole_ids, n_x, tau_map=C[:nj])
@@ -203,19 +159,16 @@ class WbcQP:
         self._C = C
         self._l = np.full(n_in, -_INF)
         self._u = np.full(n_in, _INF)
-        # eps/2 ||X||^2 in the tasks' units: q_ddot [m/s^2, rad/s^2], lambda / (m g) (wbc_config);
-        # eps/2 ||lambda||^2 in newtons would pull the contact forces towards equal shares.
-        self._reg = np.full(n_x, c.w_regularization)  # the diagonal of eps D^2
-        self._reg[nv:] /= (robot.mass * -robot.gravity[2]) ** 2
-        self._tau_max = robot.tau_max * c.torque_limit_scale
+        self._reg = _regularization(config, robot, n_x)  # the diagonal of eps D^2
+        self._tau_max = robot.tau_max * config.torque_limit_scale
         self._neg_tau_max = -self._tau_max
-        margin = c.joint_limit_margin
+        margin = config.joint_limit_margin
         self._q_min = robot.q_min + margin
         self._q_max = robot.q_max - margin
         self._n_limits = n_limits
-        self._qp = _proxsuite_qp(n_x, n_eq, n_in, c)  # the full problem
+        self._qp = _proxsuite_qp(n_x, n_eq, n_in, config)  # the full problem
         self._elimination = EqualityElimination(n_x, n_eq, n_in)
-        self._qp_reduced = _proxsuite_qp(n_x - n_eq, 0, n_in, c)  # over the null space
+        self._qp_reduced = _proxsuite_qp(n_x - n_eq, 0, n_in, config)  # over the null space
         self._eliminated = False  # the last solve was over the null space
         self._warm: proxsuite.proxqp.dense.QP | None = None  # the solver of the last success
         self._x = np.zeros(n_x)  # the last solution
@@ -359,6 +312,7 @@ class WbcQP:
         self._assemble(q, v, targets)
         elimination = self._elimination
         eliminated = self.config.eliminate_equalities and elimination.factor(self._A, self._b)
+        problem: tuple[np.ndarray | None, ...]
         if eliminated:
             qp = self._qp_reduced
             problem = elimination.reduce(self._T, self._r, self._reg, self._C, self._l, self._u)
@@ -439,6 +393,116 @@ class WbcQP:
             "l": self._l,
             "u": self._u,
         }
+
+
+def _build_tasks(
+    c: WbcQpConfig,
+    robot: RobotModel,
+    sole_ids: tuple[int, int],
+    sole_rectangles: tuple[tuple[float, float, float, float], tuple[float, float, float, float]],
+) -> tuple[Task, ...]:
+    """The weighted tasks of Eq. (5.6), in stacking order.
+
+    Centroidal momentum with a CoM PD (5.12-5.15), pelvis orientation and sole poses
+    (5.16-5.17), joint posture, contact force distribution (5.18) and joint torque (5.19).
+
+    Args:
+        c: QP configuration (weights and gains).
+        robot: the robot model.
+        sole_ids: frame ids of (l_sole, r_sole).
+        sole_rectangles: support rectangle of each sole in its frame [m]; the force
+            distribution measures foot-CoM distances from their centres.
+
+    Returns:
+        The tasks.
+    """
+    base_id = robot.frame_id(frames.BASE)
+    base_frame = robot.model.frames[base_id]
+    on_base = base_frame.parentJoint == 1 and np.allclose(base_frame.placement.rotation, np.eye(3))
+    centers = (_rectangle_centre(sole_rectangles[0]), _rectangle_centre(sole_rectangles[1]))
+    groups = (c.upper_body_prefixes, c.shoulder_prefixes)
+    names = robot.joint_names
+    weights = per_joint(names, c.w_posture, c.w_upper_body, c.w_shoulders, *groups)
+    kp = per_joint(names, c.posture_kp, c.upper_body_kp, c.posture_kp, *groups)
+    kd = per_joint(names, c.posture_kd, c.upper_body_kd, c.posture_kd, *groups)
+    w_torque = with_joints(
+        names,
+        np.full(len(names), c.w_torque),
+        c.torque_weight_joints,
+        c.torque_weights,
+        "torque_weight_joints",
+    )
+    return (
+        CentroidalMomentumTask(
+            c.com_kp,
+            c.com_kd,
+            c.angular_momentum_kd,
+            c.w_com,
+            c.w_com_z,
+            c.w_angular_momentum,
+            c.w_com if c.w_com_y < 0.0 else c.w_com_y,
+        ),
+        OrientationTask(base_id, c.base_kp, c.base_kd, c.w_base, on_base=on_base),
+        FootTask(0, sole_ids[0], c.foot_kp, c.foot_kd, c.w_foot),
+        FootTask(1, sole_ids[1], c.foot_kp, c.foot_kd, c.w_foot),
+        PostureTask(weights, kp, kd),
+        ForceDistributionTask(centers, c.w_force, c.w_force_tangential),
+        JointTorqueTask(robot.tau_max * c.torque_limit_scale, w_torque),
+    )
+
+
+def _rectangle_centre(r: tuple[float, float, float, float]) -> np.ndarray:
+    """Centre (x, y, 0) of a sole rectangle (x_min, x_max, y_min, y_max) in its frame [m], (3,)."""
+    return np.array([(r[0] + r[1]) / 2, (r[2] + r[3]) / 2, 0.0])
+
+
+def _inequality_matrix(
+    c: WbcQpConfig,
+    nv: int,
+    nj: int,
+    n_x: int,
+    n_in: int,
+    rects: tuple[tuple[float, float, float, float], ...],
+    n_limits: int,
+) -> np.ndarray:
+    """C of the inequalities: torque rows (5.8, filled per tick), wrench rows (5.10-5.11), limits.
+
+    Rows: nj torque limits (their q_ddot and lambda columns are the torque map, written by
+    `_assemble`), then per sole the constant contact-wrench rows in its frame, then (with
+    `joint_limit_horizon` > 0) the identity on the joint accelerations.
+
+    Args:
+        c: QP configuration (friction pyramid).
+        nv: velocity dimension.
+        nj: actuated joints.
+        n_x: decision size nv + 12.
+        n_in: inequality rows.
+        rects: CoP bounds of each sole, margin applied [m].
+        n_limits: joint-limit rows (nj or 0).
+
+    Returns:
+        C (n_in, n_x).
+    """
+    C = np.zeros((n_in, n_x))  # noqa: N806
+    for i, rect in enumerate(rects):
+        r0 = nj + i * _WRENCH_ROWS
+        C[r0 : r0 + _WRENCH_ROWS, nv + 6 * i : nv + 6 * i + 6] = contact_wrench_rows(
+            rect, c.friction_pyramid
+        )
+    if n_limits:  # q_ddot of the joints, bounded per tick (`_joint_limit_bounds`)
+        C[n_in - nj :, 6:nv] = np.eye(nj)
+    return C
+
+
+def _regularization(c: WbcQpConfig, robot: RobotModel, n_x: int) -> np.ndarray:
+    """The diagonal of eps D^2 (5.6), (n_x,).
+
+    eps/2 ||X||^2 in the tasks' units: q_ddot [m/s^2, rad/s^2], lambda / (m g) (wbc_config);
+    eps/2 ||lambda||^2 in newtons would pull the contact forces towards equal shares.
+    """
+    reg = np.full(n_x, c.w_regularization)
+    reg[robot.nv :] /= (robot.mass * -robot.gravity[2]) ** 2
+    return reg
 
 
 def _proxsuite_qp(n: int, n_eq: int, n_in: int, config: WbcQpConfig) -> proxsuite.proxqp.dense.QP:

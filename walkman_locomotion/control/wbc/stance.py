@@ -14,7 +14,7 @@ import numpy as np
 import pinocchio as pin
 
 from walkman_locomotion.control.wbc.tasks import WbcTargets
-from walkman_locomotion.estimation.base_state import quat_xyzw_to_matrix
+from walkman_msgs_py.frames import quat_xyzw_to_matrix
 from walkman_msgs_py.records import EstimatedStateRecord, FootTarget, Pose
 
 

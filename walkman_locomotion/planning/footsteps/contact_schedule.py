@@ -13,6 +13,7 @@ import bisect
 import enum
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -23,6 +24,9 @@ from walkman_locomotion.planning.support_polygon import (
     halfplanes,
 )
 from walkman_msgs_py.records import LEFT, RIGHT
+
+if TYPE_CHECKING:  # velocity.py imports FootPose from here: a run-time import would be a cycle
+    from walkman_locomotion.planning.footsteps.velocity import Footstep
 
 
 class Support(enum.IntEnum):
@@ -78,7 +82,8 @@ class ContactPhase:
         if not np.isfinite(self.t_end) or self.t_end <= self.t_start:
             return self.zmp_end
         s = np.clip((t - self.t_start) / (self.t_end - self.t_start), 0.0, 1.0)
-        return (1.0 - s) * self.zmp_start + s * self.zmp_end
+        zmp: np.ndarray = (1.0 - s) * self.zmp_start + s * self.zmp_end
+        return zmp
 
     @property
     def contact(self) -> tuple[bool, bool]:
@@ -92,6 +97,144 @@ def side_rectangle(
     """A sole's contact rectangle (x_min, x_max, y_min, y_max) from the left one (mirrored in y)."""
     x0, x1, y0, y1 = rectangle
     return rectangle if side == LEFT else (x0, x1, -y1, -y0)
+
+
+def _sole_centre(
+    side: int, pose: FootPose, rectangle: tuple[float, float, float, float]
+) -> np.ndarray:
+    """Centre of a sole's contact rectangle in the plane [m], (2,)."""
+    vertices = foot_vertices(pose.position, pose.yaw, side_rectangle(side, rectangle))
+    centre: np.ndarray = vertices.mean(axis=0)
+    return centre
+
+
+def _support_halfplanes(
+    pair: Sequence[FootPose | None], rectangle: tuple[float, float, float, float], margin: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """G, h of the hull of the soles on the ground, shrunk by `margin` [m]: (8, 2) and (8,)."""
+    pts = [
+        foot_vertices(p.position, p.yaw, side_rectangle(s, rectangle), margin)
+        for s, p in enumerate(pair)
+        if p is not None
+    ]
+    return halfplanes(convex_hull(np.vstack(pts)), MAX_EDGES)
+
+
+def _step_phases(
+    i: int,
+    step: Footstep,
+    feet: Sequence[FootPose],
+    origin: Sequence[int],
+    t: float,
+    zmp: np.ndarray,
+    rectangle: tuple[float, float, float, float],
+    margin: float,
+) -> tuple[ContactPhase, ContactPhase]:
+    """The two phases of step i (§3.2.1): a transfer, then a swing of `step.side`.
+
+    The transfer (double support on `feet`) moves the ZMP reference in a straight line from `zmp`
+    to the stance sole centre; the swing (single support on the stance sole) holds it there.
+
+    Args:
+        i: index of the step in the schedule's steps.
+        step: the footstep (side, position, yaw, durations).
+        feet: (left, right) sole poses before the step.
+        origin: (left, right) index of the step each sole pose comes from, -1 for the start.
+        t: start of the transfer [s].
+        zmp: ZMP reference at t [m], (2,).
+        rectangle: left sole rectangle in the sole frame [m].
+        margin: inward shrink for the G, h constraints [m].
+
+    Returns:
+        (transfer, swing).
+    """
+    stance = RIGHT if step.side == LEFT else LEFT
+    target = _sole_centre(stance, feet[stance], rectangle)
+    pair = (feet[LEFT], feet[RIGHT])
+    transfer = ContactPhase(
+        Support.DOUBLE,
+        t,
+        t + step.transfer_duration,
+        pair,
+        i,
+        zmp,
+        target,
+        *_support_halfplanes(pair, rectangle, margin),
+        (origin[0], origin[1]),
+    )
+    t += step.transfer_duration
+    single: list[FootPose | None] = [None, None]
+    single[stance] = feet[stance]
+    swing = ContactPhase(
+        Support.LEFT if stance == LEFT else Support.RIGHT,
+        t,
+        t + step.swing_duration,
+        (single[0], single[1]),
+        i,
+        target,
+        target,
+        *_support_halfplanes(single, rectangle, margin),
+        (origin[0], origin[1]),
+    )
+    return transfer, swing
+
+
+def _final_phases(
+    feet: Sequence[FootPose],
+    origin: Sequence[int],
+    t: float,
+    zmp: np.ndarray,
+    walked: bool,
+    final_transfer_duration: float,
+    rectangle: tuple[float, float, float, float],
+    margin: float,
+) -> list[ContactPhase]:
+    """The closing double support on the last stance, ZMP reference to the feet midpoint.
+
+    After a walk, a transfer of `final_transfer_duration` moves the ZMP reference from `zmp` to
+    the midpoint of the sole centres, then the unbounded last phase holds it; without steps only
+    the unbounded phase, from `zmp` to the midpoint.
+
+    Args:
+        feet: (left, right) sole poses after the last step.
+        origin: (left, right) index of the step each sole pose comes from, -1 for the start.
+        t: start of the closing phases [s].
+        zmp: ZMP reference at t [m], (2,).
+        walked: whether the schedule holds steps.
+        final_transfer_duration: [s].
+        rectangle: left sole rectangle in the sole frame [m].
+        margin: inward shrink for the G, h constraints [m].
+
+    Returns:
+        One or two phases, the last ending at +inf.
+    """
+    pair = (feet[LEFT], feet[RIGHT])
+    mid = 0.5 * (
+        _sole_centre(LEFT, feet[LEFT], rectangle) + _sole_centre(RIGHT, feet[RIGHT], rectangle)
+    )
+    G, h = _support_halfplanes(pair, rectangle, margin)
+    phases: list[ContactPhase] = []
+    if walked:
+        phases.append(
+            ContactPhase(
+                Support.DOUBLE,
+                t,
+                t + final_transfer_duration,
+                pair,
+                -1,
+                zmp,
+                mid,
+                G,
+                h,
+                (origin[0], origin[1]),
+            )
+        )
+        t += final_transfer_duration
+        zmp = mid
+    phases.append(
+        ContactPhase(Support.DOUBLE, t, np.inf, pair, -1, zmp, mid, G, h, (origin[0], origin[1]))
+    )
+    return phases
 
 
 class ContactSchedule:
@@ -111,14 +254,14 @@ class ContactSchedule:
     h: np.ndarray
     supports: np.ndarray
     support_list: list[int]
-    steps: tuple  # tuple[Footstep, ...]; typed loosely to avoid an import cycle with footsteps.py
+    steps: tuple[Footstep, ...]
     rectangle: tuple[float, float, float, float]
     margin: float
 
     def __init__(
         self,
         phases: Sequence[ContactPhase],
-        steps: Sequence,
+        steps: Sequence[Footstep],
         rectangle: tuple[float, float, float, float],
         margin: float,
     ) -> None:
@@ -144,7 +287,7 @@ class ContactSchedule:
         t0: float,
         left: FootPose,
         right: FootPose,
-        steps: Sequence,
+        steps: Sequence[Footstep],
         rectangle: tuple[float, float, float, float] = (-0.16, 0.16, -0.08, 0.08),
         margin: float = 0.0,
         final_transfer_duration: float = 0.4,
@@ -167,89 +310,23 @@ class ContactSchedule:
         """
         feet: list[FootPose] = [left, right]
         origin = [-1, -1]
-
-        def centre(side: int, pose: FootPose) -> np.ndarray:
-            return foot_vertices(pose.position, pose.yaw, side_rectangle(side, rectangle)).mean(
-                axis=0
-            )
-
-        def polygon(pair: Sequence[FootPose | None]) -> tuple[np.ndarray, np.ndarray]:
-            pts = [
-                foot_vertices(p.position, p.yaw, side_rectangle(s, rectangle), margin)
-                for s, p in enumerate(pair)
-                if p is not None
-            ]
-            return halfplanes(convex_hull(np.vstack(pts)), MAX_EDGES)
-
         phases: list[ContactPhase] = []
         t = t0
         zmp = (
-            0.5 * (centre(LEFT, left) + centre(RIGHT, right))
+            0.5 * (_sole_centre(LEFT, left, rectangle) + _sole_centre(RIGHT, right, rectangle))
             if initial_zmp is None
             else np.asarray(initial_zmp, dtype=float)
         )
         for i, step in enumerate(steps):
-            stance = RIGHT if step.side == LEFT else LEFT
-            target = centre(stance, feet[stance])
-            pair = (feet[LEFT], feet[RIGHT])
-            phases.append(
-                ContactPhase(
-                    Support.DOUBLE,
-                    t,
-                    t + step.transfer_duration,
-                    pair,
-                    i,
-                    zmp,
-                    target,
-                    *polygon(pair),
-                    (origin[0], origin[1]),
-                )
-            )
+            transfer, swing = _step_phases(i, step, feet, origin, t, zmp, rectangle, margin)
+            phases += [transfer, swing]
             t += step.transfer_duration
-            single: list[FootPose | None] = [None, None]
-            single[stance] = feet[stance]
-            kind = Support.LEFT if stance == LEFT else Support.RIGHT
-            phases.append(
-                ContactPhase(
-                    kind,
-                    t,
-                    t + step.swing_duration,
-                    (single[0], single[1]),
-                    i,
-                    target,
-                    target,
-                    *polygon(single),
-                    (origin[0], origin[1]),
-                )
-            )
             t += step.swing_duration
             feet[step.side] = FootPose(np.asarray(step.position, dtype=float), float(step.yaw))
             origin[step.side] = i
-            zmp = target
-        pair = (feet[LEFT], feet[RIGHT])
-        mid = 0.5 * (centre(LEFT, feet[LEFT]) + centre(RIGHT, feet[RIGHT]))
-        G, h = polygon(pair)
-        if steps:
-            phases.append(
-                ContactPhase(
-                    Support.DOUBLE,
-                    t,
-                    t + final_transfer_duration,
-                    pair,
-                    -1,
-                    zmp,
-                    mid,
-                    G,
-                    h,
-                    (origin[0], origin[1]),
-                )
-            )
-            t += final_transfer_duration
-            zmp = mid
-        phases.append(
-            ContactPhase(
-                Support.DOUBLE, t, np.inf, pair, -1, zmp, mid, G, h, (origin[0], origin[1])
-            )
+            zmp = swing.zmp_end
+        phases += _final_phases(
+            feet, origin, t, zmp, bool(steps), final_transfer_duration, rectangle, margin
         )
         return cls(phases, steps, rectangle, margin)
 
@@ -265,7 +342,8 @@ class ContactSchedule:
         s = (ts - self._starts[i]) / self._durations[i]
         s = np.minimum(np.maximum(s, 0.0), 1.0)[:, None]
         s[~np.isfinite(self._durations[i])] = 1.0
-        return self._zmp_start[i] + s * (self._zmp_end[i] - self._zmp_start[i])
+        zmp: np.ndarray = self._zmp_start[i] + s * (self._zmp_end[i] - self._zmp_start[i])
+        return zmp
 
     def index_at(self, t: float) -> int:
         """`phase_index` of one time, in plain floats (a per-tick call)."""

@@ -180,11 +180,11 @@ class FootstepSequencer:
             )
         if raw == self._raw:  # the commander re-sends its command periodically
             return SequencerUpdate()
-        c = self.config
+        cfg = self.config
         clamped = VelocityCommandRecord(
-            float(np.clip(raw.vx, -c.max_backward_speed, c.max_forward_speed)),
-            float(np.clip(raw.vy, -c.max_lateral_speed, c.max_lateral_speed)),
-            float(np.clip(raw.wz, -c.max_yaw_rate, c.max_yaw_rate)),
+            float(np.clip(raw.vx, -cfg.max_backward_speed, cfg.max_forward_speed)),
+            float(np.clip(raw.vy, -cfg.max_lateral_speed, cfg.max_lateral_speed)),
+            float(np.clip(raw.wz, -cfg.max_yaw_rate, cfg.max_yaw_rate)),
         )
         notes = _clamp_notes(raw, clamped)
         self._raw = raw
@@ -220,9 +220,10 @@ class FootstepSequencer:
         soles: tuple[FootPose, FootPose],
         contact: tuple[bool, bool] | None = None,
     ) -> SequencerUpdate:
-        """Advance the timeline to t [s] with the measured (left, right) soles (odom) and contact
-        (F/T; a due touch-down waits for it with `footsteps.late_touchdown_speed`, the MPC
-        planner's rule, and then happens at t).
+        """Advance the timeline to t [s] with the measured soles (odom) and contact (F/T).
+
+        A due touch-down waits for its contact with `footsteps.late_touchdown_speed`, the MPC
+        planner's rule, and then happens at t.
         """
         if self.stance is None:
             self.t0, self.stance = t, soles
@@ -297,6 +298,8 @@ class FootstepSequencer:
             side = 1 - kept[0].side
         elif self.steps:
             side = self.steps[0].side
+        # walking: self.steps holds a step; standing: the caller named the side (else returned)
+        assert side is not None, "the side to move next is known here"
         new = self._generator.generate((c.vx, c.vy, c.wz), side, *stance)
         if not kept and new and self.steps:  # keep the double support in progress
             new[0] = replace(new[0], transfer_duration=self.steps[0].transfer_duration)

@@ -82,8 +82,10 @@ class FootstepConfig:
         return self.late_touchdown_depth / speed if speed > 0.0 else 0.0
 
     def waits_for_contact(self, due: float, t: float, in_contact: bool | None) -> bool:
-        """Whether a touch-down due at `due` [s] still waits at t >= due: its sole is measured
-        out of contact (None: not measured) and the longest wait has not passed.
+        """Whether a touch-down due at `due` [s] still waits at t >= due.
+
+        It waits while its sole is measured out of contact (None: not measured) and the longest
+        wait has not passed.
         """
         return in_contact is False and t < due + self.late_touchdown_wait
 
@@ -141,7 +143,8 @@ class FootstepConfig:
 
 def _relative(support: FootPose, swing_xy: np.ndarray) -> np.ndarray:
     """Swing position in the support-sole frame, (2,)."""
-    return rotation_2d(support.yaw).T @ (np.asarray(swing_xy)[:2] - support.xy)
+    result: np.ndarray = rotation_2d(support.yaw).T @ (np.asarray(swing_xy)[:2] - support.xy)
+    return result
 
 
 def lateral_bounds(side: int, config: FootstepConfig) -> tuple[float, float]:

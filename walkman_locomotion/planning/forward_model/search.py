@@ -325,42 +325,16 @@ class ForwardModelPlanner:
             WalkmanError: the forward simulation of the current step diverged.
         """
         start = time.perf_counter()
-        x = np.asarray(x, dtype=float).ravel()
+        x = self._checked_state(x, t_remaining, t_next, rate_desired)
         model, cfg = self.model, self.config
-        if x.shape != (model.nx,) or not np.all(np.isfinite(x)):
-            raise ContractError(f"model state must be finite ({model.nx},), got {x}")
-        if not (t_remaining > 0.0 and t_next > 0.0 and np.isfinite(rate_desired)):
-            raise ContractError(
-                f"need t_remaining > 0, t_next > 0, finite rate, got "
-                f"{t_remaining}, {t_next}, {rate_desired}"
-            )
         nq = model.nx // 2
         X = np.array(model.rollout(x, p, t_remaining))  # Algorithm 1, line 1
         x_end = X[:, -1]
         if not np.all(np.isfinite(x_end)):
             raise WalkmanError(f"forward simulation of the current step diverged from {x}")
-
-        def residual(theta_plus: float) -> float:
-            x0, p_next = model.touchdown(x_end, theta_plus, p)
-            return float(model.rollout_end(x0, p_next, t_next)[nq]) - rate_desired
-
-        direction = 1.0 if x_end[nq] >= 0.0 else -1.0
-        guess = -direction * cfg.secant_step  # lands towards the motion (θ⁺ < 0 moving to +u)
-        if self.shooting is None:
-            result = secant_search(
-                residual, 0.0, guess, cfg.max_iterations, cfg.tolerance, cfg.max_angle
-            )
-            theta_plus, r = result.theta, result.residual
-            iterations, simulations = result.iterations, result.evaluations
-        else:
-            theta_plus, iterations, ok = self.shooting.solve(
-                model, x_end, p, t_next, rate_desired, guess
-            )
-            r, simulations = residual(theta_plus), 2
-            if not ok:
-                LOGGER.debug(
-                    "ipopt did not report success (theta+ %.4f, residual %.4f)", theta_plus, r
-                )
+        theta_plus, r, iterations, simulations = self._touchdown_angle(
+            x_end, p, t_next, rate_desired
+        )
         x_plus, _ = model.touchdown(x_end, theta_plus, p)
         times = t + np.linspace(0.0, t_remaining, X.shape[1])
         return PlanarPlan(
@@ -382,6 +356,64 @@ class ForwardModelPlanner:
             theta=X[0].copy(),
             rate=X[nq].copy(),
         )
+
+    def _checked_state(
+        self, x: np.ndarray, t_remaining: float, t_next: float, rate_desired: float
+    ) -> np.ndarray:
+        """The state as a flat float array (nx,), after checking the query.
+
+        Raises:
+            ContractError: non-finite state or rate, or non-positive durations.
+        """
+        x = np.asarray(x, dtype=float).ravel()
+        nx = self.model.nx
+        if x.shape != (nx,) or not np.all(np.isfinite(x)):
+            raise ContractError(f"model state must be finite ({nx},), got {x}")
+        if not (t_remaining > 0.0 and t_next > 0.0 and np.isfinite(rate_desired)):
+            raise ContractError(
+                f"need t_remaining > 0, t_next > 0, finite rate, got "
+                f"{t_remaining}, {t_next}, {rate_desired}"
+            )
+        return x
+
+    def _touchdown_angle(
+        self, x_end: np.ndarray, p: float, t_next: float, rate_desired: float
+    ) -> tuple[float, float, int, int]:
+        """θ⁺ solving r(θ⁺) = 0: Algorithm 1 (secant) or the multiple-shooting NLP.
+
+        Both start from θ⁺ = -α sign(θ̇^{end}): the foot lands towards the motion (θ⁺ < 0 moving
+        to +u).
+
+        Args:
+            x_end: predicted state at the end of the current step (nx,).
+            p: the model parameter of the current step.
+            t_next: duration of the next step [s].
+            rate_desired: ^{k+1}θ̇_sp^{des} [rad/s].
+
+        Returns:
+            θ⁺ [rad], the residual r(θ⁺) [rad/s], iterations, forward simulations of a step.
+        """
+        model, cfg = self.model, self.config
+        nq = model.nx // 2
+
+        def residual(theta_plus: float) -> float:
+            x0, p_next = model.touchdown(x_end, theta_plus, p)
+            return float(model.rollout_end(x0, p_next, t_next)[nq]) - rate_desired
+
+        direction = 1.0 if x_end[nq] >= 0.0 else -1.0
+        guess = -direction * cfg.secant_step
+        if self.shooting is None:
+            result = secant_search(
+                residual, 0.0, guess, cfg.max_iterations, cfg.tolerance, cfg.max_angle
+            )
+            return result.theta, result.residual, result.iterations, result.evaluations
+        theta_plus, iterations, ok = self.shooting.solve(
+            model, x_end, p, t_next, rate_desired, guess
+        )
+        r = residual(theta_plus)
+        if not ok:
+            LOGGER.debug("ipopt did not report success (theta+ %.4f, residual %.4f)", theta_plus, r)
+        return theta_plus, r, iterations, 2
 
 
 class ReplanTrigger:

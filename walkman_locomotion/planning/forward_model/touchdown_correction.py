@@ -123,7 +123,10 @@ class ForwardModelPlacement:
 
 
 def _rotation(quat: np.ndarray) -> np.ndarray:
-    return pin.Quaternion(np.asarray(quat, dtype=float)).normalized().toRotationMatrix()
+    result: np.ndarray = (
+        pin.Quaternion(np.asarray(quat, dtype=float)).normalized().toRotationMatrix()
+    )
+    return result
 
 
 def _yaw(quat: np.ndarray) -> float:

@@ -28,7 +28,7 @@ import numpy as np
 from walkman_locomotion.exceptions import ConfigError
 from walkman_locomotion.planning.footsteps.contact_schedule import ContactSchedule, Support
 from walkman_locomotion.planning.footsteps.velocity import FootstepConfig, lateral_bounds
-from walkman_locomotion.planning.lipm.model import prediction_matrices
+from walkman_locomotion.planning.lipm.model import Prediction, prediction_matrices
 from walkman_locomotion.planning.lipm.mpc import LipmMpcConfig
 from walkman_locomotion.planning.lipm.qp import (
     INACTIVE,
@@ -91,6 +91,39 @@ def _phase_weights(
             W0[i] = W1[i] = end
         previous = end
     return W0, W1
+
+
+def _knot_references(
+    schedule: ContactSchedule, W0: np.ndarray, W1: np.ndarray, idx: np.ndarray, ts: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """ZMP reference at the nominal footholds and its weights S_k on the free footholds.
+
+    S_k interpolates the phase's start and end weights (W0, W1) linearly in time; a phase of
+    infinite duration (the last) takes its end weights.
+
+    Args:
+        schedule: contact phases.
+        W0: weights of the free footholds at each phase's start, (n_phases, n_F).
+        W1: the same at each phase's end, (n_phases, n_F).
+        idx: phase index per knot, (N,).
+        ts: knot times [s], (N,).
+
+    Returns:
+        P_ref,k(F_nom) [m], (N, 2), and S_k, (N, n_F).
+    """
+    phases = [schedule.phases[i] for i in idx]
+    dur = np.array([p.t_end - p.t_start for p in phases])
+    s = np.where(
+        np.isfinite(dur),
+        np.clip(
+            (ts - np.array([p.t_start for p in phases])) / np.where(dur > 0, dur, 1.0),
+            0.0,
+            1.0,
+        ),
+        1.0,
+    )
+    zref = np.stack([p.zmp_reference(tk) for p, tk in zip(phases, ts, strict=True)])
+    return zref, (1.0 - s)[:, None] * W0[idx] + s[:, None] * W1[idx]
 
 
 class FootstepMpc:
@@ -166,25 +199,10 @@ class FootstepMpc:
         W0, W1 = _phase_weights(schedule, free, nF)
         x0 = np.asarray(state, dtype=float)
 
-        def references(idx: np.ndarray, ts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-            phases = [schedule.phases[i] for i in idx]
-            dur = np.array([p.t_end - p.t_start for p in phases])
-            s = np.where(
-                np.isfinite(dur),
-                np.clip(
-                    (ts - np.array([p.t_start for p in phases])) / np.where(dur > 0, dur, 1.0),
-                    0.0,
-                    1.0,
-                ),
-                1.0,
-            )
-            zref = np.stack([p.zmp_reference(tk) for p, tk in zip(phases, ts, strict=True)])
-            return zref, (1.0 - s)[:, None] * W0[idx] + s[:, None] * W1[idx]
-
         ts = t_knots[1:]
-        zref, S = references(np.asarray(schedule.phase_index(ts)), ts)
+        zref, S = _knot_references(schedule, W0, W1, np.asarray(schedule.phase_index(ts)), ts)
         con_idx = knot_phase_indices(schedule, ts, T)
-        _, S_c = references(con_idx, ts)
+        _, S_c = _knot_references(schedule, W0, W1, con_idx, ts)
         vref = np.zeros((N, 2)) if velocity_ref is None else np.broadcast_to(velocity_ref, (N, 2))
         offset = np.zeros((nF, 2))  # schedule foothold - nominal foothold, for the δ term
         if nominal is not None and free:
@@ -192,9 +210,60 @@ class FootstepMpc:
                 np.array([schedule.steps[j].position[:2] for j in free]) - np.asarray(nominal)[free]
             )
 
-        # Cost: per axis, residual blocks r = M z_a + e with z_a = [U_a; ΔF_a].
+        H, g = self._cost(pred, x0, float(np.sqrt(K_all[-1])), zref, S, vref, offset)
+        C, lower, u = self._zmp_rows(schedule, con_idx, pred, x0, S_c)
+        C_r, l_r, u_r = self._reach_rows(schedule, free, 2 * N + 2 * nF, N, nF)
+        C[MAX_EDGES * N :], lower, u = C_r, np.r_[lower, l_r], np.r_[u, u_r]
+
+        z, status, iterations = self._solve(H, g, C, lower, u)
+        jerk = z[: 2 * N].reshape(2, N).T
+        dF = z[2 * N :].reshape(2, nF).T[: len(free)]
+        nominal = np.array([schedule.steps[j].position[:2] for j in free]).reshape(-1, 2)
+        return build_plan(
+            t_knots,
+            x0,
+            jerk,
+            K_all,
+            time.perf_counter() - tic,
+            status,
+            iterations,
+            pred,
+            footsteps=nominal + dF,
+            footstep_indices=np.array(free, dtype=int),
+        )
+
+    def _cost(
+        self,
+        pred: Prediction,
+        x0: np.ndarray,
+        kinv: float,
+        zref: np.ndarray,
+        S: np.ndarray,
+        vref: np.ndarray,
+        offset: np.ndarray,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Hessian and gradient of eq. (3.7) over z = [U_x; U_y; ΔF_x; ΔF_y].
+
+        Per axis a, the cost is a sum of weighted residual blocks r = M z_a + e with
+        z_a = [U_a; ΔF_a]: the ZMP tracking (γ_a), the velocity tracking (β) and the terminal
+        capture point ξ_N = c_N + ċ_N sqrt(K_N) against the last ZMP reference (w_T), plus the
+        jerk (α) and footstep (δ) regularisation on the diagonal.
+
+        Args:
+            pred: prediction matrices of the horizon.
+            x0: initial CoM state (3, 2).
+            kinv: sqrt(K_N) [s], the capture-point gain of the last knot.
+            zref: ZMP reference at the nominal footholds [m], (N, 2).
+            S: weights of the free footholds in the ZMP reference, (N, n_F).
+            vref: Ċ_ref [m/s], (N, 2).
+            offset: schedule foothold - nominal foothold [m], (n_F, 2).
+
+        Returns:
+            H (2N + 2 n_F, 2N + 2 n_F) and g (2N + 2 n_F,).
+        """
+        cfg = self.config
+        N, nF = cfg.n_knots, cfg.max_free_steps
         Zu, Vu = pred.Zu, pred.Psi[:, 1, :]
-        kinv = np.sqrt(K_all[-1])
         Xu = pred.Psi[-1, 0, :] + pred.Psi[-1, 1, :] * kinv
         n = 2 * N + 2 * nF
         H, g = np.zeros((n, n)), np.zeros(n)
@@ -222,10 +291,34 @@ class FootstepMpc:
                 ga += w * M.T @ e
             H[np.ix_(ids, ids)] = Ha
             g[ids] = ga
+        return H, g
 
-        # ZMP rows: G_k (P_k - S_k ΔF) <= h_k - margin.
+    def _zmp_rows(
+        self,
+        schedule: ContactSchedule,
+        con_idx: np.ndarray,
+        pred: Prediction,
+        x0: np.ndarray,
+        S_c: np.ndarray,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """ZMP rows of eq. (3.8), G_k (P_k - S_k ΔF) <= h_k - margin, with room for the reach rows.
+
+        Args:
+            schedule: contact phases.
+            con_idx: phase whose support polygon constrains each knot, (N,).
+            pred: prediction matrices of the horizon.
+            x0: initial CoM state (3, 2).
+            S_c: weights of the free footholds in the constraining phase's reference, (N, n_F).
+
+        Returns:
+            C (8N + 2 n_F, 2N + 2 n_F) whose last 2 n_F rows are zero, and the lower and upper
+            bounds of its first 8N rows, (8N,) each.
+        """
+        cfg = self.config
+        N, nF = cfg.n_knots, cfg.max_free_steps
+        Zu = pred.Zu
         Gk, hk = schedule.G[con_idx], schedule.h[con_idx]
-        C = np.zeros((MAX_EDGES * N + 2 * nF, n))
+        C = np.zeros((MAX_EDGES * N + 2 * nF, 2 * N + 2 * nF))
         for a in range(2):
             C[: MAX_EDGES * N, a * N : (a + 1) * N] = (Gk[:, :, a, None] * Zu[:, None, :]).reshape(
                 -1, N
@@ -238,31 +331,19 @@ class FootstepMpc:
             hk - cfg.zmp_margin - np.einsum("kij,kj->ki", Gk, free_zmp), INACTIVE
         ).ravel()
         lower = np.full(len(u), -INACTIVE)
-        C_r, l_r, u_r = self._reach_rows(schedule, free, n, N, nF)
-        C[MAX_EDGES * N :], lower, u = C_r, np.r_[lower, l_r], np.r_[u, u_r]
+        return C, lower, u
 
+    def _solve(
+        self, H: np.ndarray, g: np.ndarray, C: np.ndarray, lower: np.ndarray, u: np.ndarray
+    ) -> tuple[np.ndarray, str, int]:
+        """Initialise the QP on the first call, update it after; solve (warm-started)."""
         qp = self._qp
         if not self._initialized:
             qp.init(H, g, None, None, C, lower, u)
             self._initialized = True
         else:
             qp.update(H=H, g=g, C=C, l=lower, u=u)
-        z, status, iterations = solve(qp, H, g, C, lower, u)
-        jerk = z[: 2 * N].reshape(2, N).T
-        dF = z[2 * N :].reshape(2, nF).T[: len(free)]
-        nominal = np.array([schedule.steps[j].position[:2] for j in free]).reshape(-1, 2)
-        return build_plan(
-            t_knots,
-            x0,
-            jerk,
-            K_all,
-            time.perf_counter() - tic,
-            status,
-            iterations,
-            pred,
-            footsteps=nominal + dF,
-            footstep_indices=np.array(free, dtype=int),
-        )
+        return solve(qp, H, g, C, lower, u)
 
     def _reach_rows(
         self, schedule: ContactSchedule, free: list[int], n: int, N: int, nF: int
@@ -277,6 +358,7 @@ class FootstepMpc:
             single = schedule.phases[2 * j + 1]
             stance = 1 - step.side
             support = single.feet[stance]
+            assert support is not None, "the stance sole of a single support is on the ground"
             Rt = rotation_2d(support.yaw).T
             rel = Rt @ (np.asarray(step.position[:2]) - support.xy)
             lo = np.array([-fc.max_step_backward, lateral_bounds(step.side, fc)[0]])

@@ -14,25 +14,37 @@ import math
 
 import numpy as np
 
-from walkman_locomotion.planning.footsteps.contact_schedule import ContactSchedule, Support
+from walkman_locomotion.planning.footsteps.contact_schedule import (
+    ContactPhase,
+    ContactSchedule,
+    FootPose,
+    Support,
+)
 from walkman_msgs_py.records import LEFT, RIGHT
+
+
+def _sole(phase: ContactPhase, side: int) -> FootPose:
+    """The pose of a sole that carries the robot in `phase` (it is on the ground)."""
+    pose = phase.feet[side]
+    assert pose is not None, f"sole {side} carries the robot in {phase.support!r}, so it has a pose"
+    return pose
 
 
 def _stance_height(schedule: ContactSchedule, i: int) -> float:
     """Sole height carrying the robot at the end of phase i (the mean of both in a final stance)."""
     phase = schedule.phases[i]
     if phase.support == Support.LEFT:
-        return float(phase.feet[LEFT].position[2])
+        return float(_sole(phase, LEFT).position[2])
     if phase.support == Support.RIGHT:
-        return float(phase.feet[RIGHT].position[2])
+        return float(_sole(phase, RIGHT).position[2])
     if phase.step_index >= 0:
         stance = 1 - schedule.steps[phase.step_index].side
-        return float(phase.feet[stance].position[2])
-    return float(0.5 * (phase.feet[LEFT].position[2] + phase.feet[RIGHT].position[2]))
+        return float(_sole(phase, stance).position[2])
+    return float(0.5 * (_sole(phase, LEFT).position[2] + _sole(phase, RIGHT).position[2]))
 
 
 class StepHeightProfile:
-    """CoM height profile following the soles; callable as a lipm_mpc.HeightProfile.
+    """CoM height profile following the soles; callable as a planning.lipm.qp.HeightProfile.
 
     Attributes:
         schedule: the contact schedule.

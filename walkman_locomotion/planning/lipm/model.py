@@ -47,7 +47,10 @@ def zmp_gain(
     Returns:
         K [s^2], same shape as the broadcast inputs.
     """
-    return np.asarray(com_height, dtype=float) / (np.asarray(com_z_acc, dtype=float) + gravity)
+    result: np.ndarray = np.asarray(com_height, dtype=float) / (
+        np.asarray(com_z_acc, dtype=float) + gravity
+    )
+    return result
 
 
 def integrate_jerk(

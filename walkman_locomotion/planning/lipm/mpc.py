@@ -13,8 +13,8 @@ double support). K of P = C - K C̈ is h/g, or C_z/(C̈_z + g) from a height pro
 The QP is built once with fixed dimensions (8 half-planes per knot, unused rows inactive) and each
 `step` only updates what changed (g, C, u; H only when K changes) then solves from the configured
 initial guess: the previous result (warm start, default) or the unconstrained optimum
-("equality_constrained"), which bench/bench_mpc.py measured at about half the solve time here
-(3 iterations instead of 6: the previous horizon is one knot out of phase).
+("equality_constrained"), which needs fewer iterations here since the previous horizon is one
+knot out of phase (bench/bench_mpc.py).
 """
 
 from __future__ import annotations

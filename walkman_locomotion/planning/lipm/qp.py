@@ -85,7 +85,9 @@ def knot_phase_indices(schedule: ContactSchedule, t_knots: np.ndarray, T: float)
     2 T off the knot grid) the knot keeps its own phase.
     """
     n = len(t_knots)
-    both = schedule.phase_index(np.concatenate([t_knots, t_knots - T + 1e-9, t_knots + T - 1e-9]))
+    both = np.asarray(
+        schedule.phase_index(np.concatenate([t_knots, t_knots - T + 1e-9, t_knots + T - 1e-9]))
+    )
     idx, lo, hi = both[:n].copy(), both[n : 2 * n], both[2 * n :]
     supports = schedule.support_list
     for k in np.flatnonzero(lo != hi).tolist():
@@ -106,7 +108,8 @@ def knot_polygons(
 def zmp_constraint_rows(G: np.ndarray, Zu: np.ndarray) -> np.ndarray:
     """C rows of G_k P_k over z = [U_x; U_y]: (8N, 2N)."""
     N = Zu.shape[0]
-    return (G[:, :, :, None] * Zu[:, None, None, :]).reshape(N * MAX_EDGES, 2 * N)
+    result: np.ndarray = (G[:, :, :, None] * Zu[:, None, None, :]).reshape(N * MAX_EDGES, 2 * N)
+    return result
 
 
 def zmp_constraint_bound(
@@ -114,7 +117,8 @@ def zmp_constraint_bound(
 ) -> np.ndarray:
     """Upper bound h_k - margin - G_k P_k(U = 0), inactive rows at INACTIVE, (8N,)."""
     u = h - margin - np.einsum("kij,kj->ki", G, free_zmp)
-    return np.minimum(u, INACTIVE).ravel()
+    result: np.ndarray = np.minimum(u, INACTIVE).ravel()
+    return result
 
 
 INITIAL_GUESSES = {
@@ -127,10 +131,10 @@ INITIAL_GUESSES = {
 def make_dense_qp(
     n: int, n_in: int, eps_abs: float, max_iter: int, initial_guess: str = "warm_start"
 ) -> proxsuite.proxqp.dense.QP:
-    """A proxsuite dense QP, its initial guess set before init (solver_notes: segfault otherwise).
+    """A proxsuite dense QP, its initial guess set before init (proxsuite crashes otherwise).
 
     The primal-dual LDLT backend: proxsuite's automatic choice for more inequalities than
-    variables (primal LDLT) took about twice the time on these problems (bench/bench_mpc.py).
+    variables (primal LDLT) is slower on these problems (bench/bench_mpc.py).
 
     Args:
         n: variables.
@@ -159,9 +163,9 @@ def solve(
 ) -> tuple[np.ndarray, str, int]:
     """Solve an initialised / updated QP; on failure re-init and solve once from scratch.
 
-    A warm start from a failed solve's result fails again (seen on walk_push: one false
-    PRIMAL_INFEASIBLE, then every later solve of feasible problems failed after 1 iteration,
-    until the kept plan ran out). The retry starts from the unconstrained optimum.
+    A warm start from a failed solve's result fails again: after one false PRIMAL_INFEASIBLE,
+    every later warm solve of a feasible problem would fail too, until the kept plan ran out.
+    The retry starts from the unconstrained optimum.
 
     Returns:
         As `check_result`.
@@ -175,7 +179,9 @@ def solve(
     return check_result(qp, dict(H=H, g=g, C=C, l=lower, u=upper))
 
 
-def check_result(qp: proxsuite.proxqp.dense.QP, problem: dict) -> tuple[np.ndarray, str, int]:
+def check_result(
+    qp: proxsuite.proxqp.dense.QP, problem: dict[str, np.ndarray]
+) -> tuple[np.ndarray, str, int]:
     """Solution, status and iterations of a solved proxsuite QP.
 
     Raises:

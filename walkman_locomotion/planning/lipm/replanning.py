@@ -68,7 +68,8 @@ class ReplanningConfig:
 
 def tanh_reshape(error: np.ndarray, k: float) -> np.ndarray:
     """S(ΔC) |ΔC| with S(x) = tanh(k x), element-wise (eq. 3.10-3.11)."""
-    return np.tanh(k * error) * np.abs(error)
+    result: np.ndarray = np.tanh(k * error) * np.abs(error)
+    return result
 
 
 def deadband_triggered(position_error: np.ndarray, thresholds: tuple[float, float]) -> bool:
@@ -146,7 +147,7 @@ class Replanner:
             return evaluate(self._join, t - t0)
         if t >= plan.t[-1]:
             return np.stack([plan.com_position[-1], np.zeros(2), np.zeros(2)])
-        # sample_jerk_trajectory on the one knot it needs (stacking all knots cost ~10 us a tick)
+        # sample_jerk_trajectory on the one knot it needs (not all knots: one is used)
         k = knot_index(t0, plan.period, len(plan.jerk), t)
         knot = np.array([plan.com_position[k], plan.com_velocity[k], plan.com_acceleration[k]])
         return integrate_jerk(knot, plan.jerk[k], t - (t0 + k * plan.period))

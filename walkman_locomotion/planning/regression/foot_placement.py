@@ -164,4 +164,5 @@ class FootPlacementRegression:
         if data.shape[0] == 0:
             return np.zeros(3)
         design = np.column_stack([np.ones(data.shape[0]), data[:, 0], data[:, 1]])
-        return np.linalg.pinv(design) @ data[:, 2]
+        result: np.ndarray = np.linalg.pinv(design) @ data[:, 2]
+        return result

@@ -46,8 +46,9 @@ class PlotContext:
         import walkman_description as wd
 
         if self.foot_size is None:
-            return tuple(wd.sole_rectangle(side))  # type: ignore[return-value]
-        return tuple(wd.sole_rectangle(side, tuple(self.foot_size)))  # type: ignore[return-value]
+            return wd.sole_rectangle(side)
+        length, width = self.foot_size  # a pair from YAML or the CLI may be a list
+        return wd.sole_rectangle(side, (length, width))
 
 
 def infer_variant(names: tuple[str, ...]) -> str | None:

@@ -17,6 +17,7 @@ import numpy as np
 import pinocchio as pin
 
 from walkman_msgs_py import frames
+from walkman_msgs_py.time import nanoseconds_to_stamp_fields
 
 CUBE, LINE_STRIP, ADD, DELETE = 1, 4, 0, 2  # visualization_msgs/Marker constants
 SOLES = {0: frames.LEFT_SOLE, 1: frames.RIGHT_SOLE}  # walkman_msgs/Footstep.LEFT / RIGHT
@@ -107,7 +108,7 @@ class RobotKinematics:
         return self._placements(self.static_edges)
 
     def transforms(
-        self, names: Sequence[str], positions: Sequence[float]
+        self, names: Sequence[str], positions: Sequence[float] | np.ndarray
     ) -> list[tuple[str, str, pin.SE3]]:
         """(parent, child, T_parent_child) of every moving joint at these joint positions.
 
@@ -130,17 +131,6 @@ class RobotKinematics:
         return self._placements(self.moving_edges)
 
 
-def stamp(t_ns: int) -> dict[str, int]:
-    """builtin_interfaces/Time of `t_ns` [ns]."""
-    sec, nanosec = divmod(int(t_ns), 1_000_000_000)
-    return {"sec": sec, "nanosec": nanosec}
-
-
-def stamp_ns(header: Any) -> int:
-    """[ns] of a decoded std_msgs/Header's stamp."""
-    return int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
-
-
 def pose(T: pin.SE3) -> dict[str, dict[str, float]]:
     """geometry_msgs/Pose of `T`."""
     x, y, z, qx, qy, qz, qw = (float(v) for v in pin.SE3ToXYZQUAT(T))
@@ -154,14 +144,14 @@ def transform(parent: str, child: str, t_ns: int, T_parent_child: pin.SE3) -> di
     """geometry_msgs/TransformStamped: `child` placed in `parent` at `t_ns` [ns]."""
     p = pose(T_parent_child)
     return {
-        "header": {"stamp": stamp(t_ns), "frame_id": parent},
+        "header": {"stamp": nanoseconds_to_stamp_fields(t_ns), "frame_id": parent},
         "child_frame_id": child,
         "transform": {"translation": p["position"], "rotation": p["orientation"]},
     }
 
 
 def se3_from_pose(msg: Any) -> pin.SE3 | None:
-    """SE3 of a decoded geometry_msgs/Pose; None when not finite or its quaternion is ~0."""
+    """SE3 of a decoded geometry_msgs/Pose; None when not finite or its quaternion is near zero."""
     p, o = msg.position, msg.orientation
     v = np.array([p.x, p.y, p.z, o.x, o.y, o.z, o.w], dtype=float)
     norm = np.linalg.norm(v[3:])

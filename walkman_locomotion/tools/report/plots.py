@@ -124,7 +124,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"walkman plot: {args.mcap}: no such file", file=sys.stderr)
         return 2
     foot = tuple(args.foot_size) if args.foot_size else None
-    outcomes, ctx = plot_run(args.mcap, args.out, args.variant, foot, args.max_rate)  # type: ignore[arg-type]
+    outcomes, ctx = plot_run(args.mcap, args.out, args.variant, foot, args.max_rate)
     for note in ctx.notes:
         print(f"note: {note}")
     for o in outcomes:

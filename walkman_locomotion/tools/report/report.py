@@ -3,7 +3,7 @@
 It holds the scenario, the pass/fail table from `summary.json`, the figures embedded and the
 figures skipped (and why).
 
-    python -m walkman_locomotion.tools.report.report runs/stand        # or report.write_report(run_dir)
+    python -m walkman_locomotion.tools.report.report runs/stand  # or report.write_report(run_dir)
 """
 
 from __future__ import annotations

@@ -12,16 +12,16 @@ Field names say what and where: `p_com` (odom), `p_left`/`q_left` (sole position
 from __future__ import annotations
 
 import logging
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from mcap.records import Channel, Schema
-from mcap_ros2.decoder import DecoderFactory
 
+from walkman_locomotion.recording import mcap_io
 from walkman_msgs_py import topics
+from walkman_msgs_py.time import stamp_to_seconds
 
 log = logging.getLogger(__name__)
 
@@ -77,7 +77,7 @@ class RunSeries:
 
 
 def _stamp(m: Any) -> float:
-    return float(m.header.stamp.sec) + 1e-9 * float(m.header.stamp.nanosec)
+    return stamp_to_seconds(m.header.stamp)
 
 
 def _xyz(m: Any) -> list[float]:
@@ -198,36 +198,6 @@ FULL_RATE = frozenset({topics.DIAGNOSTICS.name})
 TEXT_TOPICS = frozenset({topics.ROBOT_DESCRIPTION.name})
 
 
-def _records(path: Path) -> Iterator[tuple[str, str, bytes, int, bytes]]:
-    """(topic, type, schema text, log time [ns], CDR data) of every message, in log-time order.
-
-    Tolerant of a killed recorder: a file without summary is read up to its last complete chunk,
-    in file order.
-    """
-    from walkman_locomotion.recording import mcap_io
-    from walkman_locomotion.recording import run_reader as recording
-
-    if recording.is_complete(path):
-        for raw in mcap_io.iter_raw(path):
-            yield raw.topic, raw.type, raw.schema, raw.log_time, raw.data
-        return
-    log.warning(
-        "%s has no summary (recorder killed?): reading it up to the last complete chunk", path
-    )
-    schemas: dict[int, Schema] = {}
-    channels: dict[int, Channel] = {}
-    for r in recording.iter_records_tolerant(path):
-        if isinstance(r, Schema):
-            schemas[r.id] = r
-        elif isinstance(r, Channel):
-            channels[r.id] = r
-        elif r.channel_id in channels:
-            ch = channels[r.channel_id]
-            sc = schemas.get(ch.schema_id)
-            if sc is not None:
-                yield ch.topic, mcap_io.normalize_type(sc.name), sc.data, r.log_time, r.data
-
-
 def _stack(rows: list[dict[str, Any]], stamps: list[float]) -> Series:
     """Rows of one topic -> Series; rows with a 'names' entry are reordered to the first's order."""
     names: tuple[str, ...] = rows[0].get("names", ())
@@ -248,8 +218,8 @@ def _stack(rows: list[dict[str, Any]], stamps: list[float]) -> Series:
         else:
             columns[k] = np.array([r[k] for r in rows], dtype=float)
     t = np.array(stamps, dtype=float)
-    order = np.argsort(t, kind="stable")
-    return Series(t[order], {k: v[order] for k, v in columns.items()}, names)
+    by_time = np.argsort(t, kind="stable")
+    return Series(t[by_time], {k: v[by_time] for k, v in columns.items()}, names)
 
 
 def load_run(
@@ -277,9 +247,10 @@ def load_run(
     counts: dict[str, int] = {}
     texts: dict[str, str] = {}
     last_kept: dict[str, int] = {}
-    factory = DecoderFactory()
-    decoders: dict[tuple[str, bytes], Callable[[bytes], Any]] = {}
-    for topic, type_name, schema_data, log_time, data in _records(path):
+    decoders = mcap_io.Decoders()
+    undecodable: set[tuple[str, bytes]] = set()
+    for raw in mcap_io.iter_raw(path, tolerant=True):
+        topic, log_time = raw.topic, raw.log_time
         counts[topic] = counts.get(topic, 0) + 1
         if topic not in wanted and topic not in TEXT_TOPICS:
             continue
@@ -287,22 +258,17 @@ def load_run(
             previous = last_kept.get(topic)
             if previous is not None and log_time - previous < min_gap_ns:
                 continue
-        key = (type_name, schema_data)
-        decoder = decoders.get(key)
-        if decoder is None:
-            schema = Schema(
-                id=len(decoders) + 1, name=type_name, encoding="ros2msg", data=schema_data
-            )
+        decoder: Callable[[bytes], Any] | None = None
+        if (raw.type, raw.schema) not in undecodable:
             try:
-                decoder = factory.decoder_for("cdr", schema)
+                decoder = decoders.decoder(raw)
             except Exception as exc:  # noqa: BLE001 - a foreign schema must not stop the plots
-                log.warning("topic %s: undecodable schema %s (%s)", topic, type_name, exc)
-                decoder = None
-            if decoder is None:
-                wanted.discard(topic)
-                continue
-            decoders[key] = decoder
-        msg = decoder(data)
+                log.warning("topic %s: undecodable schema %s (%s)", topic, raw.type, exc)
+        if decoder is None:
+            undecodable.add((raw.type, raw.schema))
+            wanted.discard(topic)
+            continue
+        msg = decoder(raw.data)
         if topic in TEXT_TOPICS:
             texts[topic] = str(msg.data)
             continue

@@ -127,7 +127,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--foot-size", type=float, nargs=2, default=None)
     args = parser.parse_args(argv)
     foot = tuple(args.foot_size) if args.foot_size else None
-    return _render(args.mcap, args.out, args.variant, foot, args.count)  # type: ignore[arg-type]
+    return _render(args.mcap, args.out, args.variant, foot, args.count)
 
 
 if __name__ == "__main__":

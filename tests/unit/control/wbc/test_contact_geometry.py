@@ -37,6 +37,9 @@ def test_single_support_zmp_is_the_stance_cop_wherever_the_swing_foot_is() -> No
         ((stance, swing), (w, np.zeros(6))),
         ((swing, stance), (np.zeros(6), w)),
     ):
-        world = tuple(np.vstack((wr[:3], wr[3:])) @ T.rotation.T for T, wr in zip(soles, wrenches))
+        world = tuple(
+            np.vstack((wr[:3], wr[3:])) @ T.rotation.T
+            for T, wr in zip(soles, wrenches, strict=True)
+        )
         zmp = zmp_of_world_wrenches(world, (soles[0].translation, soles[1].translation))
         np.testing.assert_allclose(zmp, cop_world(stance, w), atol=1e-12)

@@ -1,4 +1,4 @@
-"""A descending swing foot the F/T finds loaded becomes a QP contact until its schedule's touch-down."""
+"""A descending swing foot the F/T finds loaded is a QP contact until its scheduled touch-down."""
 
 from __future__ import annotations
 

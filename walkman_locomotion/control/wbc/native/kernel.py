@@ -28,6 +28,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import numpy.typing as npt
 
 _log = logging.getLogger(__name__)
 
@@ -39,9 +40,8 @@ _DEFINES = (  # what Pinocchio's CMake config gives its users (pinocchioTargets.
     "-DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS",
 )
 # Pinocchio's algorithms are instantiated here, not taken from libpinocchio: built with AVX, this
-# library's Eigen objects did not match the ones libpinocchio was built for (it crashed).
-# -O3: the reduction's plain-loop QR (wbc_kernel.cpp) ran in about half its -O2 time, and the
-# kernel's tick, replayed, took ~5 % less (2026-12-24)
+# library's Eigen objects would not match the ones libpinocchio was built for (a crash).
+# -O3: the reduction's plain-loop QR (wbc_kernel.cpp) vectorises, a shorter tick than -O2's.
 _FLAGS = ("-O3", "-std=c++17", "-shared", "-fPIC", "-fvisibility=hidden")
 _SIMD = ("-mavx2", "-mfma")  # when /proc/cpuinfo lists both
 _BOOST_SERIALIZATION = "libboost_serialization.so"
@@ -102,7 +102,9 @@ def _versions() -> str:
     cxx = compiler() or ""
     done = subprocess.run([cxx, "--version"], capture_output=True, text=True) if cxx else None
     first = done.stdout.splitlines()[0] if done and done.stdout else ""
-    return f"{pinocchio.__version__} {proxsuite.__version__} {casadi.__version__} {first}"
+    # casadi's type information omits __version__, which the module sets at import
+    casadi_version = casadi.__version__  # type: ignore[attr-defined]
+    return f"{pinocchio.__version__} {proxsuite.__version__} {casadi_version} {first}"
 
 
 def library_path() -> Path:
@@ -221,7 +223,7 @@ class Kernel:
         """The kernel's last error message."""
         return self._error.value.decode(errors="replace")
 
-    def set(self, constants: dict[str, object]) -> None:
+    def set(self, constants: dict[str, npt.ArrayLike]) -> None:
         """Hand named constants (numbers or arrays, C order) to the kernel."""
         for name, value in constants.items():
             array = np.ascontiguousarray(np.atleast_1d(value), dtype=float).ravel()
@@ -249,7 +251,7 @@ class Kernel:
         handle = getattr(self, "handle", None)
         if handle is not None and handle.value:
             self.lib.wbc_destroy(handle)
-            self.handle = None
+            self.handle = ctypes.c_void_p()  # a null handle: destroyed once
 
 
 __all__ = ["SOURCE", "Kernel", "NativeBuildError", "build", "compiler", "library_path", "load"]

@@ -1,11 +1,11 @@
-"""`NativeWbcQP`: the whole-body QP (wbc_qp.WbcQP) with its tick in the compiled kernel.
+"""`NativeWbcQP`: the whole-body QP (control/wbc/qp.WbcQP) with its tick in the compiled kernel.
 
 The Python `WbcQP` constructor stays the one place that turns the configuration into weights,
 gains, constant rows and bounds; this subclass hands those numbers to `wbc_kernel.cpp`, which then
 updates Pinocchio, assembles (Eq. 5.5-5.19, the tasks' rows in the same order and units), solves
 with proxsuite (over the equalities' null space, as `WbcQP`) and returns [q_ddot, lambda] and tau
-in one call. Same results as `WbcQP` to the
-solver's tolerance (tests/unit/test_native_wbc.py), about a quarter of its time (bench_wbc.py).
+in one call. Same results as `WbcQP` to the solver's tolerance
+(tests/unit/control/wbc/test_native_wbc.py), in less time (bench/bench_wbc.py).
 """
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ from __future__ import annotations
 import ctypes
 
 import numpy as np
+import numpy.typing as npt
 import pinocchio as pin
 
 from walkman_locomotion.control.wbc.config import WbcQpConfig
@@ -83,7 +84,7 @@ class NativeWbcQP(WbcQP):
         self._kernel.set({"cmd_dt": dt, "cmd_damping": damping})
         self._integrates = True
 
-    def _constants(self) -> dict[str, object]:
+    def _constants(self) -> dict[str, npt.ArrayLike]:
         """Every number the kernel needs, from the Python tasks and QP (named as the kernel)."""
         c, robot = self.config, self.robot
         com, base, left, right, posture, force, torque = self.tasks

@@ -1,13 +1,13 @@
 // The whole-body QP's tick in C++ (thesis §5.3.1, Eq. 5.5-5.19): the arithmetic of
 // control/wbc_qp.py and control/tasks/, compiled.
 //
-// Python (control/native/kernel.py) owns every decision: it builds the WbcQP, whose constructor
+// Python (control/wbc/native/kernel.py) owns every decision: it builds the WbcQP, whose constructor
 // computes the weights, gains, constant rows and bounds, and hands those numbers to this kernel by
 // name (wbc_set). Per tick the kernel updates Pinocchio at (q, v), fills the problem exactly as
 // WbcQP._assemble and the tasks' fill do (same rows, same order, same units), solves it with
 // proxsuite dense (the same warm start, cold retry and iteration caps as WbcQP.solve) and returns
 // the solution. By default it solves over the equalities' null space (X = X_0 + Z z, the
-// twin of control/equality_elimination.py), the full problem where they lose rank. Plain C ABI
+// twin of control/wbc/equality_elimination.py), the full problem where they lose rank. Plain C ABI
 // for ctypes: no Python headers, no binding library.
 //
 // It also runs the base-state estimator's tick (estimation/base_state.py: IMU orientation, leg
@@ -72,7 +72,7 @@ inline void reflect(const double* x, double tau, double* y, int len) {
 
 // Householder QR in place, LAPACK dgeqr2's convention (numpy.linalg.qr's): H_k = I - tau_k v_k
 // v_k^T, v_k = [1; below the diagonal], R_kk = -sign(alpha) |x|. Plain loops: at the WBC's size
-// (30 x 18) they took half the time of Eigen's HouseholderQR and HouseholderSequence.
+// (30 x 18) they are faster than Eigen's HouseholderQR and HouseholderSequence.
 void householder_qr(MatrixXd& a, VectorXd& tau) {
   const int n = static_cast<int>(a.rows()), m = static_cast<int>(a.cols());
   for (int k = 0; k < m; ++k) {

@@ -17,10 +17,7 @@ import pinocchio as pin
 
 from walkman_locomotion.control.wbc.tasks.task import Task, TaskContext, WbcTargets
 from walkman_locomotion.model.robot_model import WORLD_ALIGNED
-
-
-def _quat_xyzw_to_matrix(quat: np.ndarray) -> np.ndarray:
-    return pin.Quaternion(quat[3], quat[0], quat[1], quat[2]).normalized().toRotationMatrix()
+from walkman_msgs_py.frames import quat_xyzw_to_matrix
 
 
 class FootTask(Task):
@@ -48,7 +45,7 @@ class FootTask(Task):
         T = robot.placement(self.frame)  # noqa: N806
         e = np.empty(6)
         e[:3] = target.pose.position - T.translation
-        e[3:] = pin.log3(_quat_xyzw_to_matrix(target.pose.quat) @ T.rotation.T)
+        e[3:] = pin.log3(quat_xyzw_to_matrix(target.pose.quat) @ T.rotation.T)
         twist = robot.velocity(self.frame, WORLD_ALIGNED)
         a_ref = target.acceleration + self.kp * e + self.kd * (target.velocity - twist)
         A[:, :nv] = sw * robot.jacobian(self.frame, WORLD_ALIGNED)

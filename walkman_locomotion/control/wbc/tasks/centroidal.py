@@ -34,8 +34,10 @@ class CentroidalMomentumTask(Task):
         w_angular: float,
         w_y: float | None = None,
     ) -> None:
-        """Gains [1/s^2], [1/s]; weights of the horizontal (lateral: `w_y`, default `w_xy`),
-        vertical and angular rows [-].
+        """Gains [1/s^2], [1/s] and row weights [-].
+
+        The weights are of the horizontal (lateral: `w_y`, default `w_xy`), vertical and angular
+        rows.
         """
         self.name, self.dim, self.error = "com", 6, 0.0
         self.kp, self.kd, self.kd_angular = kp, kd, kd_angular
@@ -54,7 +56,7 @@ class CentroidalMomentumTask(Task):
             self._sw_m = self.sqrt_w / robot.mass
             self._kd_L = -self.kd_angular * self.sqrt_w[3:] / robot.mass  # noqa: N806
             self._w_list = self.sqrt_w[:3].tolist()
-        # 3-vectors in plain floats: a numpy operation on them costs ~0.5 us, a float one ~0.05 us
+        # 3-vectors in plain floats: on them numpy's per-call overhead exceeds the arithmetic
         data, kp, kd = robot.data, self.kp, self.kd
         p_des, v_des, a_des = targets.p_com.tolist(), targets.v_com.tolist(), targets.a_com.tolist()
         p, v = ctx.p_com.tolist(), ctx.v_com.tolist()

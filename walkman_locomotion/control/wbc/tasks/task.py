@@ -93,7 +93,7 @@ class Task:
         dim: number of rows.
         error: norm of the task's tracking error at the last `fill` (units of the task).
         sqrt_w: the square root of the task's weight (one, or one per row): its rows' scale
-            (read by the compiled kernel, control/native/, along with the gains).
+            (read by the compiled kernel, control/wbc/native/, along with the gains).
     """
 
     name: str

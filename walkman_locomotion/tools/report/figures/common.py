@@ -42,18 +42,6 @@ def need(run: RunSeries, *names: str) -> None:
         raise SkipFigure(f"topics {missing} not in the recording")
 
 
-def quat_to_matrix(q: np.ndarray) -> np.ndarray:
-    """Quaternion xyzw (4,) -> rotation matrix (3, 3)."""
-    x, y, z, w = q / np.linalg.norm(q)
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-        ]
-    )
-
-
 def ground_truth_kinematics(run: RunSeries, ctx: PlotContext) -> WorldKinematics | None:
     """True CoM and soles in world (ground truth + encoders), or None without model or topics."""
     if ctx.model is None or not run.has(topics.GROUND_TRUTH.name, topics.JOINT_STATES.name):

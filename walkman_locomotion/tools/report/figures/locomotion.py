@@ -23,10 +23,10 @@ from walkman_locomotion.tools.report.figures.common import (
     figure,
     ground_truth_kinematics,
     need,
-    quat_to_matrix,
 )
 from walkman_locomotion.tools.report.series import RunSeries
 from walkman_msgs_py import topics
+from walkman_msgs_py.frames import quat_xyzw_to_matrix
 
 # --- Fig. 3-9 / 3-11 / 3-13: CoM and feet, desired vs measured, x y z -----------------------
 
@@ -194,11 +194,12 @@ def footholds(
 def _rectangle(p: np.ndarray, q: np.ndarray, rect: tuple[float, float, float, float]) -> np.ndarray:
     x0, x1, y0, y1 = rect
     corners = np.array([[x0, y0, 0], [x1, y0, 0], [x1, y1, 0], [x0, y1, 0]])
-    return (corners @ quat_to_matrix(q).T + p)[:, :2]
+    xy: np.ndarray = (corners @ quat_xyzw_to_matrix(q).T + p)[:, :2]
+    return xy
 
 
 def support_polygon(run: RunSeries, ctx: PlotContext) -> Figure:
-    """Top view: measured and desired ZMP, per-foot CoP (measured, and the QP's), the sole rectangles.
+    """Top view: measured and desired ZMP, per-foot CoP (measured, the QP's), sole rectangles.
 
     ZMP/CoP from /wbc/diagnostics; footholds from the sole poses of /estimated_state (measured),
     else /wbc/reference (desired), with `walkman_description.sole_rectangle`.

@@ -1,20 +1,17 @@
-"""A second simulated robot, without MuJoCo: Pinocchio rigid-body dynamics with penalty contacts.
+"""`RigidBodySimulator`: WALK-MAN as a Pinocchio rigid-body system on penalty contacts.
 
-It exists to prove the driver contract (`docs/driver.md`) is not MuJoCo-shaped: the same
-`reset` / `step(cmd) -> SensorReadings` / `close` interface as `simulator.MujocoSimulator`, the same
-`SimConfig`, the same readings (encoders, IMU, foot F/T, optional ground truth).
+The same `reset` / `step(cmd) -> SensorReadings` / `close` interface as
+`walkman_sim_bridge.simulator.MujocoSimulator`, the same `SimConfig`, the same readings (encoders,
+IMU, foot F/T, optional ground truth).
 
 Model. Floating-base dynamics from Pinocchio (``computeAllTerms``: M(q), h(q, v), Jacobians),
 
     M(q) v̇ = S^T τ(q, v) − h(q, v) + Σ_c J_c(q)^T f_c(q, v) + J_d^T w_d,
 
 with the joint law of App. A, τ = clip(τ_ref + K_p (q_ref − q) + K_d (q̇_ref − q̇), ±τ_max), the
-description's viscous joint damping and a penalty spring at each joint limit. Contact: the four
-corners of each sole rectangle (`walkman_description.sole_rectangle`), and spheres at the knees
-and the pelvis (so a robot collapsing in damping mode lands on them), against the ground height
-(the floor z = 0 and the tops of terrain boxes); below it a point gets a spring-damper normal
-force f_n = max(0, k_n d − c_n ḋ) and a tangential spring-damper anchored where it touched down,
-clamped to the Coulomb cone |f_t| ≤ μ f_n (the anchor slides with the corner when it slips).
+description's viscous joint damping and a penalty spring at each joint limit. The contact forces
+f_c are those of `contact.py`: sole corners, knees and pelvis against the ground of `ground.py`
+(normal spring-damper, tangential spring-damper clamped to the Coulomb cone).
 
 Integration: linearly implicit Euler at ``physics_rate`` (MuJoCo's ``implicitfast`` idea). The
 stiff, light parts (a 600 N m/rad, 20 N m s/rad PD on a foot of 0.02 kg m², 2·10⁵ N/m contact
@@ -34,14 +31,11 @@ height steps), self-collision. Disturbances act at the CoM of the named body's P
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 import pinocchio as pin
 
 import walkman_description
 import walkman_description.params
-from walkman_locomotion.exceptions import ConfigError
 from walkman_msgs_py import frames
 from walkman_msgs_py.errors import ContractError
 from walkman_msgs_py.records import (
@@ -56,95 +50,16 @@ from walkman_msgs_py.records import (
 )
 from walkman_msgs_py.validation import reorder
 from walkman_sim_bridge.config import SimConfig
-from walkman_sim_bridge.perturbations import Disturbance
-from walkman_sim_bridge.terrain import Box, Flat
+from walkman_sim_bridge.rigid_body_driver.contact import (
+    ContactConfig,
+    PenaltyContacts,
+    contact_points,
+    foot_wrenches,
+)
+from walkman_sim_bridge.rigid_body_driver.ground import ground_boxes
+from walkman_sim_bridge.rigid_body_driver.pushes import add_push_forces, push_window
 
-LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 GRAVITY = np.array([0.0, 0.0, -9.81])  # [m/s^2], world
-
-
-@dataclass(frozen=True)
-class ContactConfig:
-    """Penalty contact and joint-limit parameters (per sole corner).
-
-    Attributes:
-        stiffness: normal spring [N/m].  damping: normal damper [N s/m].
-        tangential_stiffness: stick spring [N/m].  tangential_damping: [N s/m].
-        limit_stiffness: joint-limit spring [N m/rad].  limit_damping: [N m s/rad].
-    """
-
-    stiffness: float = 2.0e5  # [N/m]
-    damping: float = 2.0e3  # [N s/m]
-    tangential_stiffness: float = 2.0e5  # [N/m]
-    tangential_damping: float = 2.0e3  # [N s/m]
-    limit_stiffness: float = 1.0e4  # [N m/rad]
-    limit_damping: float = 50.0  # [N m s/rad]
-
-    def __post_init__(self) -> None:  # noqa: D105
-        for name, value in vars(self).items():
-            if not (np.isfinite(value) and value >= 0.0):
-                raise ConfigError(f"contact.{name} = {value}, expected a finite number >= 0")
-
-
-def _skew(r: np.ndarray) -> np.ndarray:
-    return np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
-
-
-BODY_POINTS = (("LKneeSag", 0.06), ("RKneeSag", 0.06), (frames.BASE, 0.12))
-"""Frames that touch the ground as spheres (name, radius [m]) when the robot goes down."""
-
-
-@dataclass(frozen=True)
-class ContactPoints:
-    """Points rigidly attached to a frame that push on the ground.
-
-    Attributes:
-        frame: Pinocchio frame id.
-        offsets: (k, 3) point positions in the frame [m].
-        radius: contact when the point is closer than this to the ground [m] (0: the point itself).
-    """
-
-    frame: int
-    offsets: np.ndarray
-    radius: float
-
-
-def _skew_stack(r: np.ndarray) -> np.ndarray:
-    """(k, 3) -> (k, 3, 3) cross-product matrices."""
-    s = np.zeros((len(r), 3, 3))
-    s[:, 0, 1], s[:, 0, 2], s[:, 1, 2] = -r[:, 2], r[:, 1], -r[:, 0]
-    s[:, 1, 0], s[:, 2, 0], s[:, 2, 1] = r[:, 2], -r[:, 1], r[:, 0]
-    return s
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise cross product of (k, 3) arrays (np.cross is slow on small arrays)."""
-    c = np.empty(np.broadcast_shapes(a.shape, b.shape))
-    c[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
-    c[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
-    c[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
-    return c
-
-
-def _ground_boxes(terrain: tuple) -> list[tuple[np.ndarray, np.ndarray, float]]:
-    """(centre (3,), half sizes (3,), yaw) of the terrain boxes; ConfigError for the rest."""
-    boxes = []
-    for element in terrain:
-        if isinstance(element, Flat):
-            continue
-        if isinstance(element, Box):
-            boxes.append(
-                (
-                    np.asarray(element.position, float),
-                    0.5 * np.asarray(element.size, float),
-                    float(element.yaw),
-                )
-            )
-            continue
-        raise ConfigError(
-            f"terrain {element!r}: the rigid-body driver supports flat ground and boxes only"
-        )
-    return boxes
 
 
 class RigidBodySimulator:
@@ -182,34 +97,19 @@ class RigidBodySimulator:
         frame = {
             name: model.getFrameId(name) for name in (*frames.SOLES, *frames.FT_FRAMES, frames.IMU)
         }
-        # contact point sets: the sole corners (measured by the F/T sensors), then the knees and
-        # the pelvis, so that a robot collapsing in damping mode lands instead of sinking
-        points = []
-        for side in ("left", "right"):
-            x0, x1, y0, y1 = walkman_description.sole_rectangle(side, config.foot_size)
-            corners = np.array([[x0, y0, 0.0], [x1, y0, 0.0], [x1, y1, 0.0], [x0, y1, 0.0]])
-            points.append(ContactPoints(frame[frames.SOLES[len(points)]], corners, 0.0))
-        for name, radius in BODY_POINTS:
-            if model.existFrame(name):
-                points.append(ContactPoints(model.getFrameId(name), np.zeros((1, 3)), radius))
+        points = contact_points(model, frame, config.foot_size)
         n = len(names)
         self._data = model.createData()
         self._kin = model.createData()
         self._n, self._nv = n, model.nv
         self._dt = 1.0 / config.physics_rate
         self._substeps = config.substeps
-        self._points = points
         self._frame = frame
-        self._boxes = _ground_boxes(config.terrain)
+        self._contacts = PenaltyContacts(points, ground_boxes(config.terrain))
         self._lower, self._upper = np.array(limits.lower), np.array(limits.upper)
         self._joint_damping = np.array(limits.damping)
         self._joint_diag = np.arange(6, model.nv)
-        self._windows = [self._push_window(model, d, self._dt) for d in config.disturbances]
-        # every contact point of every set in one batch (`_point_contacts`)
-        self._pt_set = np.concatenate([np.full(len(s.offsets), i) for i, s in enumerate(points)])
-        self._pt_offsets = np.vstack([s.offsets for s in points])
-        self._pt_radius = np.concatenate([np.full(len(s.offsets), s.radius) for s in points])
-        self._anchor = np.full((len(self._pt_set), 2), np.nan)  # tangential spring anchors
+        self._windows = [push_window(model, d, self._dt) for d in config.disturbances]
         self._cmd = np.zeros((5, n))  # q_ref, v_ref, tau_ref, kp, kd (driver order)
         self._reorder_cache: dict[tuple[str, ...], np.ndarray] = {}
         self._tau, self._ft, self._a = np.zeros(n), np.zeros((2, 6)), np.zeros(model.nv)
@@ -224,25 +124,6 @@ class RigidBodySimulator:
         self.hold_command = JointCommandRecord.damping(0.0, names, 0.0)
         self.q = pin.neutral(model)
         self.v = np.zeros(model.nv)
-
-    @staticmethod
-    def _push_window(
-        model: pin.Model, dist: Disturbance, dt: float
-    ) -> tuple[int, int, int, np.ndarray, np.ndarray]:
-        """(start step, end step (excl.), joint id, CoM lever (3,) in the joint frame, wrench (6,)).
-
-        Steps are quantized like `perturbations.DisturbanceSchedule`'s.
-        """
-        name = frames.BASE if dist.body == walkman_description.params.PELVIS else dist.body
-        if not model.existFrame(name):
-            raise ConfigError(
-                f"disturbance body {dist.body!r} unknown; frames: {[f.name for f in model.frames]}"
-            )
-        joint = int(model.frames[model.getFrameId(name)].parentJoint)
-        start = int(round(dist.t / dt))
-        end = start + max(1, int(round(dist.duration / dt)))
-        wrench = np.concatenate([np.asarray(dist.force, float), np.asarray(dist.torque, float)])
-        return start, end, joint, np.array(model.inertias[joint].lever), wrench
 
     # --- public API ----------------------------------------------------------------------------
 
@@ -277,14 +158,14 @@ class RigidBodySimulator:
         corners = np.vstack(
             [
                 s.offsets @ self._data.oMf[s.frame].rotation.T + self._data.oMf[s.frame].translation
-                for s in self._points[:2]
+                for s in self._contacts.points[:2]
             ]
         )
-        clearance = float(np.min(corners[:, 2] - self._ground_height(corners).max()))
+        clearance = float(np.min(corners[:, 2] - self._contacts.ground_height(corners).max()))
         weight = -GRAVITY[2] * sum(inertia.mass for inertia in self.model.inertias)
         q[2] -= clearance + weight / (8.0 * self.contact.stiffness)  # static spring deflection
         self.q, self.v = q, np.zeros(self._nv)
-        self._anchor[:] = np.nan
+        self._contacts.anchor[:] = np.nan
         hold = JointCommandRecord(
             0.0,
             self.joint_names,
@@ -340,73 +221,6 @@ class RigidBodySimulator:
             raise ContractError(f"joint command arrays must have shape ({self._n},)")
         self._cmd[:] = np.vstack(arrays)
 
-    def _ground_height(self, p: np.ndarray) -> np.ndarray:
-        """Ground height [m] under each point of p (k, 3): the floor, or the top of a box."""
-        h = np.zeros(len(p))
-        for centre, half, yaw in self._boxes:
-            c, s = np.cos(yaw), np.sin(yaw)
-            dx, dy = p[:, 0] - centre[0], p[:, 1] - centre[1]
-            inside = (np.abs(c * dx + s * dy) <= half[0]) & (np.abs(-s * dx + c * dy) <= half[1])
-            h = np.where(inside, np.maximum(h, centre[2] + half[2]), h)
-        return h
-
-    def _point_contacts(self, v: np.ndarray) -> tuple | None:
-        """Penalty forces of the contact points that push (module docstring), or None.
-
-        All points of all sets in one batch (per-set calls cost ~5 numpy calls a point set).
-
-        Returns:
-            (set (k,) the point's set index, J (k, 3, nv) point Jacobians, f (k, 3) forces [N] in
-            world, k_c (k, 3) stiffness, d_c (k, 3) damping per axis, p (k, 3) point positions,
-            vel (k, 3) point velocities).
-        """
-        cc, model, data, anchor = self.contact, self.model, self._data, self._anchor
-        placements = [data.oMf[s.frame] for s in self._points]
-        R = np.array([T.rotation for T in placements])[self._pt_set]
-        r = np.einsum("kij,kj->ki", R, self._pt_offsets)  # offsets, world axes
-        p = np.array([T.translation for T in placements])[self._pt_set] + r
-        depth = self._ground_height(p) + self._pt_radius - p[:, 2]
-        touching = depth > 0.0
-        anchor[~touching] = np.nan
-        if not touching.any():
-            return None
-        idx = np.flatnonzero(touching)
-        sets = self._pt_set[idx]
-        frame_jacobians = {
-            i: pin.getFrameJacobian(model, data, self._points[i].frame, LWA)
-            for i in set(sets.tolist())
-        }
-        J6p = np.array([frame_jacobians[i] for i in sets.tolist()])  # (k, 6, nv)
-        J = J6p[:, :3] - np.matmul(_skew_stack(r[idx]), J6p[:, 3:])
-        vel = np.einsum("kin,n->ki", J, v)
-        fn = cc.stiffness * depth[idx] - cc.damping * vel[:, 2]
-        pushing = fn > 0.0
-        anchor[idx[~pushing]] = np.nan
-        if not pushing.any():
-            return None
-        idx, J, vel, fn, p = idx[pushing], J[pushing], vel[pushing], fn[pushing], p[idx[pushing]]
-        fresh = np.isnan(anchor[idx, 0])
-        anchor[idx[fresh]] = p[fresh, :2]
-        ft = (
-            -cc.tangential_stiffness * (p[:, :2] - anchor[idx]) - cc.tangential_damping * vel[:, :2]
-        )
-        limit = self.config.friction * fn
-        norm = np.hypot(ft[:, 0], ft[:, 1])
-        slip = norm > limit
-        if slip.any():  # Coulomb: the force is clamped, the anchor follows, no tangential stiffness
-            ft[slip] *= (limit[slip] / norm[slip])[:, None]
-            anchor[idx[slip]] = p[slip, :2] + ft[slip] / cc.tangential_stiffness
-        stick = np.where(slip, 0.0, 1.0)
-        k_c = np.empty((len(idx), 3))
-        d_c = np.empty((len(idx), 3))
-        k_c[:, 0] = k_c[:, 1] = cc.tangential_stiffness * stick
-        k_c[:, 2] = cc.stiffness
-        d_c[:, 0] = d_c[:, 1] = cc.tangential_damping * stick
-        d_c[:, 2] = cc.damping
-        f = np.empty((len(idx), 3))
-        f[:, :2], f[:, 2] = ft, fn
-        return self._pt_set[idx], J, f, k_c, d_c, p, vel
-
     def _physics(self) -> None:
         """One linearly implicit Euler step (see the module docstring)."""
         model, data, cc, dt = self.model, self._data, self.contact, self._dt
@@ -437,7 +251,7 @@ class RigidBodySimulator:
         A[diag, diag] += dt * d_j + dt * dt * k_j
         Kv[6:] += k_j * vj
         # penalty contacts: sole corners (sets 0, 1 = left, right), knees, pelvis
-        contacts = self._point_contacts(v)
+        contacts = self._contacts.forces(cc, self.config.friction, model, data, v)
         if contacts is not None:
             _, J, f, k_c, d_c, p, vel = contacts
             Jr = J.reshape(-1, self._nv)  # (3k, nv)
@@ -445,30 +259,15 @@ class RigidBodySimulator:
             A += Jr.T @ ((dt * d_c + dt * dt * k_c).reshape(-1, 1) * Jr)
             Kv += (k_c * vel).ravel() @ Jr
         # pushes, at the CoM of the body's joint
-        for start, end, joint, lever, wrench in self._windows:
-            if start <= self._physics_step < end:
-                Jj = pin.getJointJacobian(model, data, joint, LWA)
-                r = data.oMi[joint].rotation @ lever
-                F += (Jj[:3] - _skew(r) @ Jj[3:]).T @ wrench[:3] + Jj[3:].T @ wrench[3:]
+        add_push_forces(F, self._windows, self._physics_step, model, data)
         dv = np.linalg.solve(A, dt * F - dt * dt * Kv)
         v_new = v + dv
         # effective joint torques and contact wrenches of the update (explicit + linear correction)
         self._tau = tau - np.where(free, kp * dt * v_new[6:] + kd * dv[6:], 0.0)
         self._ft[:] = 0.0
-        if contacts is not None:
-            sets, _, f, k_c, d_c, p, _ = contacts  # Jr: the (3k, nv) view of J from above
-            f_eff = f - k_c * (dt * (Jr @ v_new)).reshape(-1, 3) - d_c * (Jr @ dv).reshape(-1, 3)
-            f_eff[:, 2] = np.maximum(f_eff[:, 2], 0.0)
-            foot = sets <= RIGHT  # the sole sets; the knees and the pelvis have no sensor
-            sets, f_eff, p = sets[foot], f_eff[foot], p[foot]
+        if contacts is not None:  # Jr: the (3k, nv) view of J from above
             origins = [data.oMf[self._frame[name]] for name in frames.FT_FRAMES]
-            moments = _cross(p - np.array([o.translation for o in origins])[sets], f_eff)
-            for side in (LEFT, RIGHT):
-                on = sets == side
-                if on.any():
-                    R = origins[side].rotation
-                    self._ft[side, :3] = R.T @ f_eff[on].sum(axis=0)
-                    self._ft[side, 3:] = R.T @ moments[on].sum(axis=0)
+            foot_wrenches(contacts, Jr, v_new, dv, dt, origins, self._ft)
         self.q = pin.integrate(model, q, v_new * dt)
         self.v = v_new
         self._a = dv / dt
