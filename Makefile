@@ -6,8 +6,9 @@
 #      (non-editable, into the venv root: .venv/lib, .venv/share/walkman_msgs, site-packages);
 #   3. install this project editable with its test extra;
 #   4. touch .venv/.stamp;
-#   5. build the compiled WBC kernel unless built (walkman_locomotion/control/wbc/native, a few minutes, once;
-#      kept in ~/.cache/walkman/native, shared by venvs with the same wheels).
+#   5. build the compiled WBC kernel unless built (walkman_locomotion/control/wbc/native, a few
+#      minutes, once) and the forward models' compiled query (planning/forward_model, seconds);
+#      both kept in ~/.cache/walkman/native, shared by venvs with the same wheels.
 # Steps 2-4 run again only when pyproject.toml, constraints.txt or the msg package files are newer
 # than the stamp; an existing working venv is updated in place, never deleted.
 
@@ -40,6 +41,7 @@ venv-unlocked:
 	fi
 	@$(MAKE) --no-print-directory "$(STAMP)"
 	@$(VENV_PY) -m walkman_locomotion.control.wbc.native
+	@$(VENV_PY) -m walkman_locomotion.planning.forward_model.build_native
 
 $(STAMP): pyproject.toml $(CONSTRAINTS) $(MSG_SRCS)
 	@test -x "$(VENV_PY)" || { echo "make venv: creating $(VENV) with $(PYTHON)"; $(PYTHON) -m venv "$(VENV)"; }

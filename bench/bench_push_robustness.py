@@ -45,10 +45,12 @@ def variant(
     if footstep_weight is not None and "mpc_planner" in nodes:
         walking = nodes["mpc_planner"].setdefault("walking", {})
         walking.setdefault("footstep_mpc", {})["footstep_weight"] = footstep_weight
-    pushes = tuple(
+    pushes = tuple(  # thrown balls are kept as they are: the factor scales applied wrenches
         dataclasses.replace(
             d, force=tuple(push * f for f in d.force), torque=tuple(push * m for m in d.torque)
         )
+        if d in scenario.pushes
+        else d
         for d in scenario.disturbances
     )
     return dataclasses.replace(scenario, nodes=nodes, disturbances=pushes)

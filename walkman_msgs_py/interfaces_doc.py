@@ -50,7 +50,7 @@ ROS 2 user builds the same package with `colcon build`).
   answer does not come (`startup_republish`); the wbc takes the reference of a later estimate.
 - sensor / command: reliable, keep last 10, volatile (diagnostics, plots; reference, commands).
 - latched: reliable, keep last 1, transient local (`/robot_description`, the active footstep plan).
-- events: reliable, keep last 100, volatile (footstep plans and status).
+- events: reliable, keep last 100, volatile (footstep plans, corrections and status).
 - clock: written reliable, keep last 1; read best effort (as rclpy's own `/clock` subscriber).
 
 ## Topics

@@ -242,11 +242,15 @@ class FootstepPlanRecord:
 STARTED = 0
 COMPLETED = 1
 REJECTED = 2
+ADJUSTED = 3
 
 
 @dataclass(frozen=True)
 class FootstepStatusRecord:
-    """A footstep event (walkman_msgs/FootstepStatus): STARTED, COMPLETED or REJECTED."""
+    """A footstep event (walkman_msgs/FootstepStatus): STARTED, COMPLETED, REJECTED or ADJUSTED.
+
+    ADJUSTED: a correction was merged; `commanded` is the pose adopted, `reason` by how much.
+    """
 
     t: float
     status: int
@@ -254,6 +258,29 @@ class FootstepStatusRecord:
     side: int
     commanded: Pose
     measured: Pose = field(default_factory=Pose)
+    reason: str = ""
+
+
+@dataclass(frozen=True)
+class FootstepCorrectionRecord:
+    """A correction of one step of the active plan (walkman_msgs/FootstepCorrection), odom.
+
+    Attributes:
+        t: when it was computed [s].
+        plan_t: stamp of the active plan `step_index` counts in (its start time) [s].
+        step_index: index of the step in that plan.
+        side: LEFT / RIGHT, the foot of that step.
+        pose: the corrected touch-down sole pose (odom).
+        duration_change: added to the step's swing duration [s] (0: timing kept).
+        reason: why (e.g. the replanning event).
+    """
+
+    t: float
+    plan_t: float
+    step_index: int
+    side: int
+    pose: Pose
+    duration_change: float = 0.0  # [s]
     reason: str = ""
 
 

@@ -138,7 +138,7 @@ FOOTSTEPS = Topic(
     Qos.EVENTS,
     frames.ODOM,
     0.0,
-    "user / scenario / forward_model_replanner",
+    "user / scenario",
     "a footstep plan to walk (replaces the velocity command)",
 )
 ACTIVE_PLAN = Topic(
@@ -157,7 +157,19 @@ FOOTSTEP_STATUS = Topic(
     frames.ODOM,
     0.0,
     "footstep_planner",
-    "step started / completed (commanded and measured) / rejected",
+    "step started / completed (commanded and measured) / rejected / adjusted by a correction",
+)
+FOOTSTEP_CORRECTIONS = Topic(
+    "/footstep_corrections",
+    "walkman_msgs/msg/FootstepCorrection",
+    Qos.EVENTS,
+    frames.ODOM,
+    0.0,
+    "forward_model_replanner",
+    "a corrected touch-down of one step not yet landed (the step in the air until "
+    "corrections.lock_time before its touch-down, its timing kept; a later step's swing duration "
+    "too); the footstep_planner merges it into the active plan (ADJUSTED / REJECTED on "
+    "/footstep_status)",
 )
 REFERENCE = Topic(
     "/wbc/reference",
@@ -248,6 +260,7 @@ TOPICS: dict[str, Topic] = {
         FOOTSTEPS,
         ACTIVE_PLAN,
         FOOTSTEP_STATUS,
+        FOOTSTEP_CORRECTIONS,
         REFERENCE,
         DIAGNOSTICS,
         ESTIMATED_STATE,

@@ -8,7 +8,13 @@ from collections.abc import Sequence
 import numpy as np
 
 from walkman_msgs_py.errors import ContractError
-from walkman_msgs_py.records import JointCommandRecord, JointStateRecord, VelocityCommandRecord
+from walkman_msgs_py.records import (
+    SIDES,
+    FootstepCorrectionRecord,
+    JointCommandRecord,
+    JointStateRecord,
+    VelocityCommandRecord,
+)
 
 
 def check_finite(name: str, values: np.ndarray) -> None:
@@ -133,3 +139,26 @@ def validate_velocity_command(rec: VelocityCommandRecord) -> None:
         value = getattr(rec, name)
         if not math.isfinite(value):
             raise ContractError(f"cmd_vel.{name} = {value}, expected a finite number")
+
+
+def validate_footstep_correction(rec: FootstepCorrectionRecord) -> None:
+    """Raise ContractError for a correction with a bad side, non-finite values or a zero quaternion.
+
+    Reach is the footstep planner's (it clamps the pose to the reachable box).
+    """
+    if rec.side not in SIDES:
+        raise ContractError(
+            f"footstep_correction.side = {rec.side}, expected LEFT (0) or RIGHT (1)"
+        )
+    for name in ("t", "plan_t", "duration_change"):
+        value = getattr(rec, name)
+        if not math.isfinite(value):
+            raise ContractError(f"footstep_correction.{name} = {value}, expected a finite number")
+    check_shape("footstep_correction.pose.position", rec.pose.position, 3)
+    check_shape("footstep_correction.pose.quat", rec.pose.quat, 4)
+    check_finite("footstep_correction.pose.position", rec.pose.position)
+    check_finite("footstep_correction.pose.quat", rec.pose.quat)
+    if not float(np.linalg.norm(rec.pose.quat)) > 1e-9:
+        raise ContractError(
+            f"footstep_correction.pose.quat = {rec.pose.quat}, expected a non-zero quaternion"
+        )

@@ -17,6 +17,7 @@ from typing import Any
 
 from walkman_description.params import DEFAULT_FOOT_SIZE
 from walkman_locomotion.exceptions import ConfigError
+from walkman_sim_bridge.balls import Ball, ball_from_dict
 from walkman_sim_bridge.perturbations import Disturbance, disturbance_from_dict
 from walkman_sim_bridge.terrain import TerrainElement, terrain_from_dict
 
@@ -75,6 +76,7 @@ class SimConfig:
         noise: sensor noise.
         terrain: terrain elements (records or their dict form, see terrain.py).
         disturbances: pushes (records or dicts, see perturbations.py).
+        balls: thrown balls, MuJoCo free bodies (records or dicts, see balls.py).
     """
 
     variant: str = "lower_body"
@@ -90,6 +92,7 @@ class SimConfig:
     noise: SensorNoise = field(default_factory=SensorNoise)
     terrain: tuple[TerrainElement, ...] = ()
     disturbances: tuple[Disturbance, ...] = ()
+    balls: tuple[Ball, ...] = ()
 
     def __post_init__(self) -> None:
         """Validate the fields (ConfigError names the field, the value and what is expected)."""
@@ -121,6 +124,7 @@ class SimConfig:
         object.__setattr__(
             self, "disturbances", tuple(disturbance_from_dict(d) for d in self.disturbances)
         )
+        object.__setattr__(self, "balls", tuple(ball_from_dict(b) for b in self.balls))
 
     @property
     def substeps(self) -> int:
@@ -199,7 +203,7 @@ def _json_list(name: str, text: str) -> list[Any]:
     return value
 
 
-_STRUCTURED = ("terrain", "disturbances")
+_STRUCTURED = ("terrain", "disturbances", "balls")
 
 
 def _scalar_fields_class() -> type:
@@ -227,6 +231,16 @@ SimParameters = _scalar_fields_class()
 def sim_config_from_parameters(
     params: Any, terrain: Sequence[Any] = (), disturbances: Sequence[Any] = ()
 ) -> SimConfig:
-    """SimConfig from a SimParameters instance plus the structured world parts."""
+    """SimConfig from a SimParameters instance plus the structured world parts.
+
+    `disturbances` holds pushes and thrown balls (balls.py: dicts with `"kind": "ball"`, or Ball
+    records); the bridge's `disturbances` parameter carries both.
+    """
     values = {f.name: getattr(params, f.name) for f in dataclasses.fields(params)}
-    return SimConfig(**values, terrain=tuple(terrain), disturbances=tuple(disturbances))
+
+    def is_ball(d: Any) -> bool:
+        return isinstance(d, Ball) or (isinstance(d, Mapping) and d.get("kind") == "ball")
+
+    balls = tuple(ball_from_dict(d) for d in disturbances if is_ball(d))
+    pushes = tuple(d for d in disturbances if not is_ball(d))
+    return SimConfig(**values, terrain=tuple(terrain), disturbances=pushes, balls=balls)

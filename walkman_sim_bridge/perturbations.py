@@ -19,6 +19,7 @@ import numpy as np
 from walkman_description.params import PELVIS
 from walkman_locomotion.exceptions import ConfigError
 from walkman_msgs_py import frames
+from walkman_sim_bridge.balls import is_ball
 
 
 @dataclass(frozen=True)
@@ -57,7 +58,9 @@ class Disturbance:
 
 
 def disturbance_from_dict(d: Mapping[str, Any] | Disturbance) -> Disturbance:
-    """Build a Disturbance from its dict form (keys as the record's fields; records pass through).
+    """Build a Disturbance from its dict form (the record's fields, optional `kind: push`).
+
+    Records pass through.
 
     Raises:
         ConfigError: missing/unknown keys or bad values.
@@ -66,6 +69,8 @@ def disturbance_from_dict(d: Mapping[str, Any] | Disturbance) -> Disturbance:
         return d
     try:
         args = dict(d)
+        if args.pop("kind", "push") != "push":
+            raise ValueError(f"kind {d['kind']!r} is not a push (balls: walkman_sim_bridge.balls)")
         for key in ("force", "torque"):
             if key in args:
                 args[key] = tuple(float(v) for v in args[key])
@@ -90,7 +95,7 @@ def resolve_body(model: mujoco.MjModel, name: str) -> int:
         return body
     if name in (frames.BASE, PELVIS):
         for j in range(model.njnt):
-            if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE:
+            if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE and not is_ball(model.joint(j).name):
                 return int(model.jnt_bodyid[j])
     site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, name)
     if site >= 0:

@@ -22,6 +22,7 @@ from walkman_msgs_py.records import (
     WrenchRecord,
 )
 from walkman_msgs_py.validation import reorder
+from walkman_sim_bridge.balls import BallLauncher, add_balls, is_ball
 from walkman_sim_bridge.config import SimConfig
 from walkman_sim_bridge.perturbations import DisturbanceSchedule
 from walkman_sim_bridge.sensors import SensorModel, ensure_imu_sensors
@@ -29,7 +30,7 @@ from walkman_sim_bridge.terrain import add_terrain
 
 
 def build_world(config: SimConfig) -> mujoco.MjModel:
-    """Compile robot + floor + terrain with the joint law of App. A as MuJoCo actuators.
+    """Compile robot + floor + terrain (+ thrown balls) with the joint law of App. A as actuators.
 
     Each joint's motor becomes an affine actuator, force = ctrl - kp q - kd qdot, clamped to
     the joint's effort limit; with ctrl = tau_ref + kp q_ref + kd v_ref this is exactly
@@ -62,6 +63,7 @@ def build_world(config: SimConfig) -> mujoco.MjModel:
         actuator.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
         actuator.forcerange = [-lim, lim]
     ensure_imu_sensors(spec)
+    add_balls(spec, config.balls, config.friction)
     add_terrain(spec, config.terrain, config.friction)
     return spec.compile()
 
@@ -104,7 +106,11 @@ class MujocoSimulator:
         aid = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, n) for n in names]
         if min(jid) < 0 or min(aid) < 0:
             raise ContractError(f"joints/actuators {names} not all in the MJCF")
-        free = [j for j in range(model.njnt) if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE]
+        free = [
+            j
+            for j in range(model.njnt)
+            if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE and not is_ball(model.joint(j).name)
+        ]
         if len(free) != 1:
             raise ContractError(f"expected one free joint (the floating base), found {len(free)}")
         self._qadr = _index(model.jnt_qposadr[jid])
@@ -114,6 +120,7 @@ class MujocoSimulator:
         self._base_vadr = int(model.jnt_dofadr[free[0]])
         self._sensors = SensorModel(model)
         self._schedule = DisturbanceSchedule(model, config.disturbances, 1.0 / config.physics_rate)
+        self._balls = BallLauncher(model, config.balls, 1.0 / config.physics_rate)
         self._kp_view = model.actuator_biasprm[:, 1]
         self._kd_view = model.actuator_biasprm[:, 2]
         self._n = len(names)
@@ -192,6 +199,7 @@ class MujocoSimulator:
         d.time = 0.0
         self._tick = 0
         self._physics_step = 0
+        self._balls.release(m, d, 0)
         self._rng = np.random.default_rng(cfg.seed)
         self.hold_command = hold
         return self._readings()
@@ -211,6 +219,7 @@ class MujocoSimulator:
         if cmd is not None:
             self._set_command(cmd)
         windows = self._schedule.windows
+        balls = self._balls.last_step > self._physics_step
         for k in range(self._substeps):
             if windows:
                 on = self._schedule.active(self._physics_step)
@@ -219,6 +228,8 @@ class MujocoSimulator:
                 self._xfrc_on = on
             self._physics(measure=k == self._substeps - 1)
             self._physics_step += 1
+            if balls:  # the state at this step's time has the ball at its release
+                self._balls.release(self.model, self.data, self._physics_step)
         self._tick += 1
         return self._readings()
 

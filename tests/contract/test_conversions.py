@@ -118,6 +118,14 @@ CASES = [
         ),
     ),
     ("footstep_status", r.FootstepStatusRecord(8.0, r.COMPLETED, 3, r.RIGHT, _pose(), _pose(), "")),
+    (
+        "footstep_status:adjusted",
+        r.FootstepStatusRecord(8.5, r.ADJUSTED, 1, r.LEFT, _pose(), r.Pose(), "moved 0.031 m"),
+    ),
+    (
+        "footstep_correction",
+        r.FootstepCorrectionRecord(8.25, 7.5, 2, r.RIGHT, _pose(), -0.05, "forward_model: rate"),
+    ),
 ]
 
 

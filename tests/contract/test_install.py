@@ -21,6 +21,7 @@ VENV = pathlib.Path(sys.prefix)
 MSG_TYPES = (
     "EstimatedState",
     "Footstep",
+    "FootstepCorrection",
     "FootstepPlan",
     "FootstepStatus",
     "JointCommand",
@@ -70,6 +71,13 @@ def _filled(name: str):
         m.commanded_pose = _pose(0.4, 0.1, 0.0)
         m.measured_pose = _pose(0.39, 0.11, 0.001)
         m.reason = "outside the reachable region"
+    elif name == "FootstepCorrection":
+        m.step_index = 7
+        m.plan_stamp.sec, m.plan_stamp.nanosec = 11, 250_000_000
+        m.side = msg.Footstep.RIGHT
+        m.pose = _pose(0.55, -0.12, 0.0)
+        m.duration_change = -0.05
+        m.reason = "forward model: next touch-down moved"
     elif name == "EstimatedState":
         m.base_pose = _pose(0.0, 0.0, 1.1)
         m.base_twist.linear.x, m.base_twist.angular.z = 0.3, -0.1

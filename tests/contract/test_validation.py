@@ -6,8 +6,18 @@ import numpy as np
 import pytest
 
 from walkman_msgs_py.errors import ContractError
-from walkman_msgs_py.records import JointCommandRecord, VelocityCommandRecord
-from walkman_msgs_py.validation import validate_joint_command, validate_velocity_command
+from walkman_msgs_py.records import (
+    RIGHT,
+    FootstepCorrectionRecord,
+    JointCommandRecord,
+    Pose,
+    VelocityCommandRecord,
+)
+from walkman_msgs_py.validation import (
+    validate_footstep_correction,
+    validate_joint_command,
+    validate_velocity_command,
+)
 
 NAMES = ("a", "b", "c")
 
@@ -51,6 +61,32 @@ def test_velocity_command_nan_rejected() -> None:
     validate_velocity_command(VelocityCommandRecord(0.3, 0.0, 0.1))
     with pytest.raises(ContractError, match="cmd_vel.vy"):
         validate_velocity_command(VelocityCommandRecord(0.3, float("nan"), 0.1))
+
+
+def _correction(**over: object) -> FootstepCorrectionRecord:
+    fields: dict = dict(
+        t=1.0, plan_t=0.5, step_index=1, side=RIGHT, pose=Pose(np.array([0.3, -0.18, 0.0]))
+    )
+    fields.update(over)
+    return FootstepCorrectionRecord(**fields)
+
+
+@pytest.mark.parametrize(
+    ("over", "words"),
+    [
+        ({"side": 2}, "side = 2"),
+        ({"duration_change": float("inf")}, "duration_change"),
+        ({"plan_t": float("nan")}, "plan_t"),
+        ({"pose": Pose(np.array([np.nan, 0.0, 0.0]))}, "position: non-finite"),
+        ({"pose": Pose(np.zeros(3), np.array([0.0, 0.0, np.inf, 1.0]))}, "quat: non-finite"),
+        ({"pose": Pose(np.zeros(3), np.zeros(4))}, "non-zero quaternion"),
+        ({"pose": Pose(np.zeros(2))}, "shape"),
+    ],
+)
+def test_bad_footstep_correction_rejected(over: dict, words: str) -> None:
+    validate_footstep_correction(_correction())
+    with pytest.raises(ContractError, match=words):
+        validate_footstep_correction(_correction(**over))
 
 
 def test_fast_validator_agrees_with_the_function() -> None:

@@ -1,20 +1,20 @@
 """Footstep planner node (thesis §3.2.1): a thin adapter of FootstepSequencer.
 
-The split with the MPC planner node: this node decides *what is walked and when* -- it owns the
-rolling footstep generation from /cmd_vel (eq. 3.6), the validation of /footsteps plans and the
-step timing -- and publishes it as /footstep_plan/active (odom, header.stamp = the plan's start,
-explicit transfer and swing durations per step). The MPC planner node (mpc_planner_node.py)
-walks that plan: CoM MPC, re-planning and swing trajectories, without generating footsteps.
+This node decides *what is walked and when* -- the rolling footsteps of /cmd_vel (eq. 3.6), the
+validation of /footsteps plans, the merge of /footstep_corrections and the step timing -- and
+publishes it as /footstep_plan/active (odom, header.stamp = the plan's start, explicit durations
+per step), which the MPC planner node (mpc_planner_node.py) walks without generating footsteps.
 
 Subscribes /cmd_vel (NaN / inf rejected, beyond the configured speeds clamped, both logged),
-/footsteps (infeasible plans rejected: logged and a REJECTED /footstep_status with the reason),
-/estimated_state (time, measured soles). Publishes /footstep_plan/active whenever the plan
-changes and /footstep_status: STARTED at lift-off, COMPLETED at touch-down with the commanded and
-the measured sole pose. A zero command stops with the feet side by side in double support.
-Inputs are handled on the next estimate; with `decision_period` > 0 (the orchestrator sets it in
-lockstep runs) only at decision instants of sim time, so that a run is the same whatever the
-input's delivery delay: standing, the estimates crossing (n + 1/2) * decision_period; walking,
-touch-downs (the step in the air is kept anyway; what is not lifted off changes at the landing).
+/footsteps (infeasible plans rejected with the reason), /footstep_corrections (a step not landed
+moved within reach, the plan kept), /estimated_state (time, measured soles). Publishes the plan
+whenever it changes and /footstep_status: STARTED, COMPLETED (commanded and measured sole),
+REJECTED, ADJUSTED. Inputs are handled on the next estimate, corrections after the others; with
+`decision_period` > 0 (the orchestrator sets it in lockstep runs) only at decision instants of
+sim time, so that a run is the same whatever the input's delivery delay: standing, the estimates
+crossing (n + 1/2) * decision_period; walking, touch-downs (what is not lifted off changes then)
+and, for corrections (of the step in the air too), the instants half a period or more after the
+plan's start (`planning.footsteps.decisions`, by which the MPC planner hands the plan over).
 Parameters: `decision_period` and the fields of `FootstepSequencerConfig` (`footsteps.*`, ...).
 """
 
@@ -22,19 +22,19 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from functools import partial
 from typing import Any
 
 import numpy as np
 
-from walkman_locomotion.exceptions import WalkmanError
 from walkman_locomotion.nodes.parameters import FootstepPlannerNodeConfig
 from walkman_locomotion.nodes.runtime import TickStats, WalkmanNode, run_node
 from walkman_locomotion.planning.footsteps.contact_schedule import FootPose
+from walkman_locomotion.planning.footsteps.decisions import CORRECTION, inputs_due
 from walkman_locomotion.planning.footsteps.sequencer import (
     FootstepSequencer,
     FootstepSequencerConfig,
     SequencerUpdate,
-    decision_instant,
 )
 from walkman_locomotion.planning.plan_messages import soles_from_estimate
 from walkman_msgs_py import conversions as cv
@@ -42,8 +42,7 @@ from walkman_msgs_py import topics
 from walkman_msgs_py.cdr import stamp_ns as cdr_stamp_ns
 from walkman_msgs_py.params import declare_config
 from walkman_msgs_py.qos import make_subscription
-from walkman_msgs_py.records import COMPLETED, REJECTED
-from walkman_msgs_py.validation import check_finite
+from walkman_msgs_py.records import ADJUSTED, COMPLETED
 from walkman_msgs_py.wire import EstimatedStateWire
 
 Input = Callable[[float, tuple[FootPose, FootPose]], SequencerUpdate]
@@ -72,49 +71,50 @@ class FootstepPlannerNode(WalkmanNode):
         config = declare_config(self, FootstepSequencerConfig)
         self.sequencer = sequencer or FootstepSequencer(config)
         self.tick_stats = TickStats(self.get_name())
-        self._pending: list[Input] = []  # inputs waiting for the next estimate
+        self._pending: list[tuple[int, Input]] = []  # (kind, input) for the next estimate
         self._last_t = -math.inf  # [s] the last estimate's stamp
         self._estimate_wire = EstimatedStateWire()
         self._plan_pub = self.publisher(topics.ACTIVE_PLAN)
         self._status_pub = self.publisher(topics.FOOTSTEP_STATUS)
-        make_subscription(self, topics.CMD_VEL, self._on_cmd_vel)
-        make_subscription(self, topics.FOOTSTEPS, self._on_footsteps)
+        self._queue(topics.CMD_VEL, "velocity", cv.velocity_command_from_ros)
+        self._queue(topics.FOOTSTEPS, "footsteps", cv.footstep_plan_from_ros)
+        self._queue(topics.FOOTSTEP_CORRECTIONS, "correction", cv.footstep_correction_from_ros)
         if subscribe_estimate:
             make_subscription(self, topics.ESTIMATED_STATE, self.on_estimate, raw=True)
 
-    def _on_cmd_vel(self, msg: object) -> None:
-        command = cv.velocity_command_from_ros(msg)
-        self._pending.append(lambda t, soles: self.sequencer.velocity(command, t, soles))
+    def _queue(self, topic: topics.Topic, method: str, convert: Any) -> None:
+        """Subscribe `topic`: a message's record goes to sequencer.`method` at the next estimate."""
+        later = CORRECTION if method == "correction" else 0  # applied after the other inputs
 
-    def _on_footsteps(self, msg: object) -> None:
-        plan = cv.footstep_plan_from_ros(msg)
-        self._pending.append(lambda t, soles: self.sequencer.footsteps(plan, t, soles))
+        def queue(msg: object) -> None:
+            self._pending.append((later, partial(getattr(self.sequencer, method), convert(msg))))
+
+        make_subscription(self, topic, queue)
 
     def on_estimate(self, data: bytes) -> None:
         """One serialized /estimated_state in."""
         # decoded only when an input or a step event is due (not every 1 kHz estimate)
         t, previous = cdr_stamp_ns(data) * 1e-9, self._last_t
         self._last_t = max(t, previous)
-        walking = self.sequencer.walking
-        period = self.node_config.decision_period
-        inputs_due = bool(self._pending) and (walking or decision_instant(t, previous, period))
-        applies_now = inputs_due and not (walking and period > 0.0)  # walking: at the touch-down
-        if not applies_now and t < self.sequencer.next_event:  # nothing can happen before it
+        seq, kinds = self.sequencer, {c for c, _ in self._pending}
+        due = inputs_due(kinds, seq.walking, seq.t0, t, previous, self.node_config.decision_period)
+        if not any(due) and t < seq.next_event:  # nothing can happen before it
             return
         estimate = self._estimate_wire.from_cdr(data)
-        try:
-            for i, sole in enumerate(estimate.soles):
-                check_finite(f"estimated_state.soles[{i}]", np.array([*sole.position, *sole.quat]))
-        except WalkmanError as error:
-            self.get_logger().warning(f"estimate rejected: {error}", throttle_duration_sec=1.0)
+        soles = np.array([[*sole.position, *sole.quat] for sole in estimate.soles])
+        if not np.isfinite(soles).all():  # checked at the boundary
+            self.get_logger().warning(
+                f"estimate rejected: non-finite soles {soles.tolist()}", throttle_duration_sec=1.0
+            )
             return
         self.tick_stats.start()
         now = (estimate.t, soles_from_estimate(estimate))
-        updates = [self.sequencer.update(*now, estimate.contact)]
-        landed = any(s.status == COMPLETED for s in updates[0].statuses)
-        if inputs_due and (not walking or landed or self.node_config.decision_period <= 0.0):
-            pending, self._pending = self._pending, []
-            updates += [fn(*now) for fn in pending]
+        updates = [seq.update(*now, estimate.contact)]
+        if any(s.status == COMPLETED for s in updates[0].statuses):
+            due = (True, True)  # at a touch-down: every input
+        taken = sorted(((c, fn) for c, fn in self._pending if due[c]), key=lambda i: i[0])
+        self._pending = [(c, fn) for c, fn in self._pending if not due[c]]
+        updates += [fn(*now) for _, fn in taken]  # corrections last
         self._publish(updates)
         self.tick_stats.stop()
 
@@ -135,8 +135,8 @@ class FootstepPlannerNode(WalkmanNode):
                     f"t={s.t:.3f} step {s.step_index} (side {s.side}) landed "
                     f"{1e3 * float((error @ error) ** 0.5):.1f} mm from its command"
                 )
-            elif s.status == REJECTED:
-                log.warning(f"t={s.t:.3f} footstep plan REJECTED at step {s.step_index}")
+            elif s.status == ADJUSTED:  # rejections are in the notes
+                log.info(f"t={s.t:.3f} step {s.step_index} ADJUSTED: {s.reason}")
 
 
 def main(args: list[str] | None = None) -> None:

@@ -2,8 +2,10 @@
 
 Subscribes /estimated_state and /footstep_plan/active; at `rate` Hz of (sim) time it asks the
 sagittal and lateral forward models whether the next touchdown must move (event-triggered,
-§4.3.3) and, when it moves beyond `model.adjust_threshold`, publishes the plan from that step on,
-with the step moved, on /footsteps (frame odom) for the footstep planner to validate and adopt.
+§4.3.3) and, when it moves beyond `model.adjust_threshold`, publishes a correction of that step
+on /footstep_corrections (frame odom: its index in the active plan, the plan's stamp, the moved
+touch-down), which the footstep planner merges into the plan it walks (the velocity command or
+plan kept) and reports on /footstep_status (ADJUSTED, or REJECTED with why).
 Parameters: `rate` and the fields of `ForwardModelConfig` under `model.` (`model.sagittal.dt`, ...).
 """
 
@@ -26,12 +28,12 @@ from walkman_msgs_py.validation import check_finite
 
 
 class ForwardModelReplannerNode(WalkmanNode):
-    """Estimate + active plan in, ForwardModelReplanner.step on a timer, moved plan out.
+    """Estimate + active plan in, ForwardModelReplanner.step on a timer, corrections out.
 
     Attributes:
         replanner: the algorithm (injectable for in-process tests).
         tick_stats: per-tick compute time (TICKSTATS line at shutdown).
-        published: how many adjusted plans were published.
+        published: how many corrections were published.
     """
 
     def __init__(self, replanner: ForwardModelReplanner | None = None, **node_kwargs: Any) -> None:
@@ -49,7 +51,7 @@ class ForwardModelReplannerNode(WalkmanNode):
         self._estimate: EstimatedStateRecord | None = None
         self._plan: FootstepPlanRecord | None = None
         self._t_plan = 0.0
-        self._publisher = self.publisher(topics.FOOTSTEPS)
+        self._publisher = self.publisher(topics.FOOTSTEP_CORRECTIONS)
         make_subscription(self, topics.ESTIMATED_STATE, self._on_estimate)
         make_subscription(self, topics.ACTIVE_PLAN, self._on_plan)
         self._timer = self.create_timer(1.0 / config.rate, self.tick)
@@ -75,7 +77,7 @@ class ForwardModelReplannerNode(WalkmanNode):
         return self.get_clock().now().nanoseconds * 1e-9
 
     def tick(self) -> None:
-        """Check the events and publish a moved plan when the forward models ask for it."""
+        """Check the events and publish a correction when the forward models ask for it."""
         if self._estimate is None or self._plan is None or not self._plan.steps:
             return
         self.tick_stats.start()
@@ -86,8 +88,8 @@ class ForwardModelReplannerNode(WalkmanNode):
                 f"forward-model planning failed: {error}", throttle_duration_sec=1.0
             )
             result = None
-        if result is not None and result.adjusted_plan is not None:
-            self._publisher.publish(cv.footstep_plan_to_ros(result.adjusted_plan))
+        if result is not None and result.correction is not None:
+            self._publisher.publish(cv.footstep_correction_to_ros(result.correction))
             self.published += 1
             self.get_logger().info(
                 f"t={result.t:.3f} ({result.reason}): step {result.step_index} moved to "

@@ -6,7 +6,8 @@ swing trajectories, re-anchoring at touch-downs (§3.3.1). Publishes one /wbc/re
 answered /estimated_state (`runtime.lockstep.EstimatePeriods`), stamped with it (on a planning
 failure the last one again), both as CDR bytes; at `plot_rate` Hz /mpc/zmp_reference and
 /mpc/com_path. A plan starting in the future is handed over at its start, one already started
-`plan_delay` s after it: the same tick in every run. Parameters: `MpcPlannerConfig`'s.
+`plan_delay` s after it was made (its start, or the `decision_period` instant of a correction
+merged mid-step): the same tick in every run. Parameters: `MpcPlannerConfig`'s.
 """
 
 from __future__ import annotations
@@ -54,7 +55,7 @@ class MpcPlannerNode(WalkmanNode):
         self.config = declare_config(self, MpcPlannerConfig)
         self.generator = generator
         self.tick_stats = TickStats(self.get_name())
-        self._handover = PlanHandover(self.config.plan_delay)
+        self._handover = PlanHandover(self.config.plan_delay, self.config.decision_period)
         self._periods = EstimatePeriods(seconds_to_nanoseconds(self.config.reference_period))
         self._last_reference = LastAnswer()  # its /wbc/reference, serialized
         self._a_com = np.zeros(3)  # c̈ is not measured: the last desired one closes the state

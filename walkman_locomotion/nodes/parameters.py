@@ -53,25 +53,33 @@ class WbcNodeConfig:
 
 @dataclass(frozen=True)
 class MpcPlannerConfig:
-    """MPC planner node parameters: the plot topics' rate and the walking pattern generator."""
+    """MPC planner node parameters: the plot topics' rate and the walking pattern generator.
+
+    `decision_period` is the footstep planner's (lockstep): a plan that merged a foothold
+    correction while a step is walked is then taken `plan_delay` after the decision instant it was
+    made at (`planning.footsteps.decisions.plan_decided_at`), which needs plan_delay <= half of it.
+    """
 
     plot_rate: float = 10.0  # [Hz] of sim time, /mpc/zmp_reference and /mpc/com_path
-    plan_delay: float = 0.0  # [s] sim time from a started plan's start to its hand-over
+    plan_delay: float = 0.0  # [s] sim time from a started plan's making to its hand-over
     # [s] sim time: the first estimate of each period is answered (0: every estimate); the wbc's
     # `reference_period` must be the same in lockstep
     reference_period: float = 0.0
+    decision_period: float = 0.0  # [s] the footstep planner's decision grid (0: none)
     walking: PatternConfig = field(default_factory=PatternConfig)
 
     def __post_init__(self) -> None:
-        """Reject a non-positive rate, a delay outside [0, 1] s, a period outside [0, 0.1] s."""
+        """Reject a rate <= 0, a delay outside [0, 1] s or over half the decision period, etc."""
         if not (
             self.plot_rate > 0.0
             and 0.0 <= self.plan_delay <= 1.0
             and 0.0 <= self.reference_period <= 0.1
+            and 0.0 <= self.decision_period <= 1.0
+            and (self.decision_period == 0.0 or self.plan_delay <= 0.5 * self.decision_period)
         ):
             raise ConfigError(
-                "plot_rate > 0 Hz, plan_delay in [0, 1] s and reference_period in "
-                f"[0, 0.1] s expected: {self}"
+                "plot_rate > 0 Hz, plan_delay in [0, 1] s and <= decision_period / 2, "
+                f"reference_period in [0, 0.1] s, decision_period in [0, 1] s expected: {self}"
             )
 
 
@@ -79,7 +87,7 @@ class MpcPlannerConfig:
 class FootstepPlannerNodeConfig:
     """The node's own parameter (the algorithm's are FootstepSequencerConfig)."""
 
-    decision_period: float = 0.0  # [s] sim time grid of input handling while standing (0: any tick)
+    decision_period: float = 0.0  # [s] sim time grid of input handling (0: any tick)
 
     def __post_init__(self) -> None:
         """Reject a negative period."""

@@ -1,6 +1,7 @@
 """walkman: run, list and evaluate scenarios; export the robot description; replay, rerun, plot.
 
     walkman run scenarios/stand.yaml [--out DIR] [--realtime] [--timeout S] [--quiet]
+                                     [--foot-placement mpc|forward_model|none]
     walkman list [--dir scenarios]
     walkman evaluate RUN_DIR
     walkman description export --variant lower_body DIR
@@ -19,6 +20,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from walkman_locomotion.exceptions import ScenarioError
+from walkman_locomotion.scenario.schema import FOOT_PLACEMENTS
 
 # Subcommands implemented elsewhere: name -> (module with main(argv) -> int, help). They get the
 # rest of the command line untouched. Register later commands (rerun, plot...) here.
@@ -50,6 +52,10 @@ def _run(args: argparse.Namespace) -> int:
     from walkman_locomotion.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
+    if args.foot_placement is not None:
+        from walkman_locomotion.orchestrator.foot_placement import override_foot_placement
+
+        scenario = override_foot_placement(scenario, args.foot_placement)
     out = (args.out or default_out_dir(scenario)).absolute()
     summary = run_scenario(
         scenario,
@@ -119,6 +125,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     run.add_argument(
         "-q", "--quiet", action="store_true", help="show only warnings and errors of the nodes"
+    )
+    run.add_argument(
+        "--foot-placement",
+        choices=FOOT_PLACEMENTS,
+        default=None,
+        help="run a walking scenario with this foot placement instead of its own "
+        "(its foot_placement key: docs/scenarios.md)",
     )
     run.add_argument("--no-report", action="store_true", help="skip report.md and the figures")
     run.add_argument(

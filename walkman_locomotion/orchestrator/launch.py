@@ -20,6 +20,7 @@ from typing import Any
 import yaml
 
 from walkman_locomotion.exceptions import ScenarioError
+from walkman_locomotion.orchestrator.foot_placement import with_foot_placement
 from walkman_locomotion.orchestrator.registry import (
     DRIVER_MODULES,
     NODE_MODULES,
@@ -166,11 +167,20 @@ def plan_run(
     With `journal` (and a recorder), the nodes journal their `NodeEntry.journaled` topics and the
     recorder merges them (orchestrator/journal.py); without, everything goes through DDS.
 
+    The scenario's `foot_placement` is applied first (`foot_placement.with_foot_placement`).
+
     Raises:
-        ScenarioError: a node key without module, or a bad node parameter.
+        ScenarioError: a node key without module, a bad node parameter, or thrown balls with a
+            driver other than MuJoCo's.
     """
     reg = NODE_MODULES if registry is None else registry
+    scenario = with_foot_placement(scenario)
     source = str(scenario.source or scenario.name)
+    if scenario.balls and scenario.driver != "mujoco" and SIM_BRIDGE in scenario.nodes:
+        raise ScenarioError(
+            f"{source}: disturbances: expected no 'kind: ball' with driver {scenario.driver!r} "
+            "(thrown balls are MuJoCo free bodies: driver mujoco)"
+        )
     keys = [k for k in (RECORDER, SCENARIO) if k in reg and reg[k].always]
     keys += [k for k, e in reg.items() if e.always and k not in keys]
     keys += [k for k in scenario.nodes if k not in keys and k != SIM_BRIDGE]

@@ -19,7 +19,7 @@ import signal
 import subprocess
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Collection
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO
@@ -240,9 +240,12 @@ class ProcessGroup:
                     f"not ready after {timeout:.0f} s" if node.exit_code() is None else "",
                 )
 
-    def first_exited(self) -> NodeProcess | None:
-        """A node that has exited (in start order), or None."""
-        return next((n for n in self.nodes.values() if n.exit_code() is not None), None)
+    def first_exited(self, skip: Collection[str] = ()) -> NodeProcess | None:
+        """A node not in `skip` that has exited (in start order), or None."""
+        return next(
+            (n for k, n in self.nodes.items() if k not in skip and n.exit_code() is not None),
+            None,
+        )
 
     def stop_all(self, last: tuple[str, ...] = ()) -> dict[str, int]:
         """Stop every node in parallel, those in `last` after all others; returns exit codes."""
@@ -261,6 +264,13 @@ class ProcessGroup:
         return codes
 
 
+def exit_description(code: int | None) -> str:
+    """'exited with code N' or 'killed by SIGNAME' (negative codes)."""
+    if code is not None and code < 0:
+        return f"killed by {signal.Signals(-code).name}"
+    return f"exited with code {code}"
+
+
 class NodeFailed(Exception):
     """A node exited early or never became ready.
 
@@ -270,11 +280,7 @@ class NodeFailed(Exception):
 
     def __init__(self, node: str, code: int | None, tail: str, why: str = "") -> None:
         """Build it (see the class docstring)."""
-        how = why or (
-            f"killed by {signal.Signals(-code).name}"
-            if code is not None and code < 0
-            else f"exited with code {code}"
-        )
+        how = why or exit_description(code)
         super().__init__(f"node '{node}' {how} before the end of the run; last output:\n{tail}")
         self.node, self.code, self.tail = node, code, tail
 

@@ -79,6 +79,12 @@ class Console:
             self._stream.write(f"[{node}] {text}\n")
             self._draw()
 
+    @property
+    def sim_time(self) -> float | None:
+        """The last sim time the bridge reported (PROGRESS) [s], None before the first."""
+        with self._lock:
+            return None if self._progress is None else self._progress[0]
+
     def status(self) -> str:
         """The progress text: sim time / duration, real-time factor, wall time."""
         wall = time.monotonic() - self._t0

@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from walkman_locomotion.recording.journal import journal_file
-from walkman_locomotion.scenario.schema import BoxTerrain, Scenario, SlopeTerrain
+from walkman_locomotion.scenario.schema import BallThrow, BoxTerrain, Scenario, SlopeTerrain
 
 
 @dataclass(frozen=True)
@@ -34,6 +34,9 @@ class NodeEntry:
         journaled: its 1 kHz topics it appends to its own journal when recording, instead of
             the recorder subscribing them (recording/journal.py; the node side:
             nodes/runtime/journal.py).
+        optional: non-empty: the node's death before the end does not fail the run; the
+            orchestrator logs it with this text (what the run does without it), lists it in
+            summary.json (`dead_nodes`) and goes on. Empty: its death fails the run.
     """
 
     module: str
@@ -43,6 +46,7 @@ class NodeEntry:
     stop_timeouts: tuple[float, float] = (5.0, 3.0)
     ready_line: str | None = None
     journaled: tuple[str, ...] = ()
+    optional: str = ""
 
 
 NODE_READY = "WALKMAN NODE READY"  # = walkman_locomotion.nodes.runtime.READY
@@ -99,6 +103,7 @@ NODE_MODULES: dict[str, NodeEntry] = {
     "forward_model_replanner": NodeEntry(
         "walkman_locomotion.nodes.forward_model_replanner_node",
         ready_line=NODE_READY,
+        optional="the walk goes on with unmodified footholds",  # the footstep planner's plan
         config="walkman_locomotion.nodes.parameters:ForwardModelReplannerNodeConfig",
     ),
     SCENARIO: NodeEntry(  # times its schedule by its own /clock subscription
@@ -124,13 +129,21 @@ WALKING_COMMAND_DELAY = 1
 control period after its state, as over a robot's bus, and the bridge steps while the wbc
 computes (a higher real-time factor: docs/performance.md); the wbc's `actuation_delay` is set to
 the same time (a scenario's `nodes.sim_bridge.command_delay` sets both)."""
+DECISION_PERIOD = 0.1
+"""[s] The footstep planner's grid of decision instants in lockstep (both planners know it)."""
 PLANNER_LOCKSTEP: dict[str, dict[str, Any]] = {
     # tick k uses the reference of the estimate of k-2 (the planner computes while the wbc does),
     # or the last the planner answered by then: it answers one estimate per REFERENCE_PERIOD
     "wbc": {"reference_lockstep": True, "reference_lag": 2, "reference_period": REFERENCE_PERIOD},
-    "footstep_planner": {"decision_period": 0.1},  # [s] inputs at (n + 1/2) 0.1 s, or touch-downs
-    # [s] a plan re-made at a touch-down is taken 20 ticks on
-    "mpc_planner": {"plan_delay": 0.02, "reference_period": REFERENCE_PERIOD},
+    # [s] inputs at (n + 1/2) 0.1 s, or touch-downs; footstep corrections on the same grid
+    "footstep_planner": {"decision_period": DECISION_PERIOD},
+    # [s] a plan re-made at a touch-down (or at a decision instant, for a correction) is taken
+    # 20 ticks on
+    "mpc_planner": {
+        "plan_delay": 0.02,
+        "decision_period": DECISION_PERIOD,
+        "reference_period": REFERENCE_PERIOD,
+    },
     SIM_BRIDGE: {"command_delay": WALKING_COMMAND_DELAY},
 }
 """What a lockstep run with an mpc_planner adds: the planners join the lockstep (deterministic),
@@ -191,8 +204,16 @@ def _bridge_terrain(scenario: Scenario) -> str:
 
 
 def _bridge_disturbances(scenario: Scenario) -> str:
-    """The pushes in the sim bridge's dict form (walkman_sim_bridge.perturbations)."""
-    return json.dumps([asdict(d) for d in scenario.disturbances])
+    """Pushes and balls in the sim bridge's dict form (walkman_sim_bridge.perturbations, .balls).
+
+    A ball carries `"kind": "ball"`; a push no kind (the bridge's default).
+    """
+    return json.dumps(
+        [
+            {"kind": "ball", **asdict(d)} if isinstance(d, BallThrow) else asdict(d)
+            for d in scenario.disturbances
+        ]
+    )
 
 
 def commands_json(scenario: Scenario) -> str:

@@ -27,6 +27,7 @@ from walkman_locomotion.orchestrator.processes import (
     NodeSpec,
     ProcessGroup,
     allocate_domain_id,
+    exit_description,
     node_environment,
 )
 from walkman_locomotion.orchestrator.progress import Console, loop_durations
@@ -73,15 +74,44 @@ def _signals_raise_interrupt() -> Iterator[None]:
             signal.signal(s, h)
 
 
-def _wait_for_end(group: ProcessGroup, terminal: str, console: Console, deadline: float) -> None:
-    """Return when `terminal` exits 0; NodeFailed for any other exit, RunTimeout at `deadline`."""
+def _wait_for_end(
+    group: ProcessGroup,
+    terminal: str,
+    console: Console,
+    deadline: float,
+    optional: dict[str, str] | None = None,
+    dead: dict[str, dict[str, Any]] | None = None,
+) -> None:
+    """Return when `terminal` exits 0; NodeFailed for any other exit, RunTimeout at `deadline`.
+
+    A node of `optional` (key -> what the run does without it) that exits is logged as a
+    warning, recorded in `dead` (exit code, sim time, wall time since the start, its last
+    output) and the run goes on without it.
+    """
+    optional = optional or {}
+    dead = {} if dead is None else dead
+    t0 = time.monotonic()
     while True:
-        node = group.first_exited()
+        node = group.first_exited(skip=dead)
         if node is not None:
-            code = node.exit_code()
-            if node.spec.name == terminal and code == 0:
+            code, name = node.exit_code(), node.spec.name
+            if name == terminal and code == 0:
                 return
-            raise NodeFailed(node.spec.name, code, node.tail())
+            if name not in optional:
+                raise NodeFailed(name, code, node.tail())
+            sim = console.sim_time
+            dead[name] = {
+                "exit_code": code,
+                "sim_time": sim,
+                "wall_time": time.monotonic() - t0,
+                "tail": node.tail(10),
+            }
+            at = f" at sim time {sim:.3f} s" if sim is not None else ""
+            console.message(
+                f"[walkman] WARNING: node '{name}' {exit_description(code)}{at}; "
+                f"{optional[name]} (logs/{name}.log)"
+            )
+            continue
         if time.monotonic() > deadline:
             raise RunTimeout(
                 f"run exceeded its wall-time limit; still running: {sorted(group.nodes)}"
@@ -190,6 +220,7 @@ def run_scenario(
         "scenario": scenario.name,
         "mode": run_mode,
         "domain_id": domain,
+        "foot_placement": scenario.foot_placement,
         "status": "ok",
         "error": None,
         "started": datetime.datetime.now().isoformat(timespec="seconds"),
@@ -204,7 +235,9 @@ def run_scenario(
             try:
                 _start_nodes(group, plan, terminal, ready_timeout, info)
                 t_sim = time.monotonic()
-                _wait_for_end(group, terminal, console, t_start + limit)
+                optional = {p.key: p.entry.optional for p in plan if p.entry.optional}
+                dead = info.setdefault("dead_nodes", {})
+                _wait_for_end(group, terminal, console, t_start + limit, optional, dead)
                 info["sim_wall_duration"] = (
                     group.nodes[terminal].ended or time.monotonic()
                 ) - t_sim

@@ -71,6 +71,9 @@ def build_summary(scenario: Scenario, run_dir: Path, info: dict[str, Any]) -> di
         "status": info.get("status", "unknown"),
         "error": info.get("error"),
         "wall_duration": info.get("wall_duration"),
+        "foot_placement": info.get("foot_placement", scenario.foot_placement),
+        # optional nodes (registry NodeEntry.optional) that died during the run, the run went on
+        "dead_nodes": info.get("dead_nodes", {}),
     }
     if not path.is_file():
         return {
@@ -130,6 +133,10 @@ def format_summary(summary: dict[str, Any]) -> str:
     ]
     if summary.get("error"):
         lines.append(f"  error: {summary['error'].splitlines()[0]}")
+    for name, death in (summary.get("dead_nodes") or {}).items():
+        sim = death.get("sim_time")
+        at = f" at sim {sim:.3f} s" if sim is not None else ""
+        lines.append(f"  node {name} died{at} (exit code {death.get('exit_code')}); run went on")
     fell = summary.get("fell", {})
     lines.append(f"  fell: {fell.get('value')} ({fell.get('rule')} {fell.get('args', {})})")
     for c in summary.get("criteria", []):

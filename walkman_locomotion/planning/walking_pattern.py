@@ -132,11 +132,16 @@ class WalkingPatternGenerator:
         )
 
     def set_footstep_plan(self, steps: Sequence[Footstep], t: float) -> list[tuple[int, str]]:
-        """Replace the steps not yet lifted off by an explicit plan, if it is valid.
+        """Replace the steps not yet lifted off at t by an explicit plan, if it is valid.
+
+        A plan from the last touch-down (t = its start) replaces the step in the air too, which
+        keeps its id: if its foothold moved (a correction, thesis ch. 4), the swing is retargeted
+        from the last `step` time on, as for the eq. 3.7 MPC's footholds, and the MPC (eq. 3.4)
+        plans over the moved foothold at its next re-plan.
 
         Args:
             steps: footsteps in the plan's frame, durations > 0 (fill defaults beforehand).
-            t: time of the request [s].
+            t: time of the request [s] (a plan's start: the steps from then on are replaced).
 
         Returns:
             validate_footsteps' (index, reason) list; empty when the plan was accepted.
@@ -149,10 +154,17 @@ class WalkingPatternGenerator:
         self._command = None
         meta = [(self._next_id + i, i) for i in range(len(steps))]
         self._next_id += len(steps)
+        old = self.schedule.steps
+        in_air = bool(not kept and self._swing is not None and steps)
+        in_air = in_air and steps[0].side == old[0].side
+        if in_air:  # the step in the air is steps[0]: the same step of the walk
+            meta[0] = (self._meta[0][0], 0)
         nominal = np.r_[
             self._nominal[: len(kept)], np.array([s.position[:2] for s in steps]).reshape(-1, 2)
         ]
         self._rebuild(kept + list(steps), self._meta[: len(kept)] + meta, nominal)
+        if in_air:
+            self._retarget(self._last_t)
         return []
 
     # -- the tick --------------------------------------------------------------------------------
@@ -394,12 +406,20 @@ class WalkingPatternGenerator:
         for j, xy in zip(plan.footstep_indices, plan.footsteps, strict=True):
             steps[j] = replace(steps[j], position=np.r_[xy, steps[j].position[2]])
         self._rebuild(steps, self._meta, self._nominal)
-        if (
-            self._swing is not None
-            and np.linalg.norm(self._swing.end.xy - steps[0].position[:2])
-            > self.config.retarget_margin
-        ):
-            self._swing = self._swing.retarget(steps[0].pose, t)
+        self._retarget(t)
+
+    def _retarget(self, t: float) -> None:
+        """Retarget the swing in progress at t [s] to step 0's foothold if that moved.
+
+        It moved: by more than `retarget_margin` horizontally, or in yaw.
+        """
+        if self._swing is None or not self.schedule.steps:
+            return
+        target = self.schedule.steps[0]
+        moved = np.linalg.norm(self._swing.end.xy - target.position[:2])
+        turned = abs(math.remainder(self._swing.end.yaw - target.yaw, 2.0 * math.pi)) > 1e-9
+        if moved > self.config.retarget_margin or turned:
+            self._swing = self._swing.retarget(target.pose, t)
 
 
 __all__ = ["FootstepEvent", "LocomotionTarget", "WalkingPatternConfig", "WalkingPatternGenerator"]

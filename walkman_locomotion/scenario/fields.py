@@ -1,18 +1,22 @@
 """Field-path validation helpers of the scenario loader: every error names file, field, expectation.
 
 `FieldReader(source)` checks one value at a time (`mapping`, `number`, `vector`, `string`, `seq`)
-and raises `ScenarioError("<file>: <path>: expected <what>, got <value>")`.
+and raises `ScenarioError("<file>: <path>: expected <what>, got <value>")`; `node_parameters`
+checks the `nodes` section (ROS parameter names and values).
 """
 
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Callable, Iterable
 from typing import Any
 
 import yaml
 
 from walkman_locomotion.exceptions import ScenarioError
+
+_PARAM = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 
 
 class UniqueKeyLoader(yaml.SafeLoader):
@@ -121,3 +125,51 @@ def opt(
 ) -> Any:
     """`parse(d[key])` if the key is present and not null, else `default`."""
     return parse(d[key], join(path, key)) if key in d and d[key] is not None else default
+
+
+def param_value(ctx: FieldReader, v: Any, path: str) -> Any:
+    """A ROS parameter value: scalar, homogeneous list, or nested mapping (dotted names)."""
+    if isinstance(v, dict):
+        if not v:
+            raise ctx.error(path, "a parameter value or a non-empty mapping of sub-parameters", v)
+        for k in v:
+            if not isinstance(k, str) or not _PARAM.match(k):
+                raise ctx.error(join(path, str(k)), "a parameter name [A-Za-z][A-Za-z0-9_]*")
+        return {k: param_value(ctx, x, join(path, k)) for k, x in v.items()}
+    if isinstance(v, list):
+        kinds = {
+            bool if isinstance(x, bool) else float if isinstance(x, (int, float)) else type(x)
+            for x in v
+        }
+        if not v or len(kinds) != 1 or not kinds <= {bool, float, str}:
+            raise ctx.error(path, "a non-empty list of numbers, of booleans or of strings", v)
+        return (
+            [float(x) for x in v]
+            if kinds == {float} and any(isinstance(x, float) for x in v)
+            else list(v)
+        )
+    if isinstance(v, (bool, int, float, str)):
+        return v
+    raise ctx.error(path, "a number, boolean, string, list or mapping", v)
+
+
+def node_parameters(
+    ctx: FieldReader, v: Any, path: str, known: Iterable[str]
+) -> dict[str, dict[str, Any]]:
+    """The `nodes` section: node key (one of `known`) -> its ROS parameters (checked values)."""
+    keys = sorted(known)
+    d = ctx.mapping(v, path, optional=keys)
+    out: dict[str, dict[str, Any]] = {}
+    for k, p in d.items():
+        if p is not None and not isinstance(p, dict):
+            raise ctx.error(join(path, k), "a mapping of ROS parameter names to values", p)
+        out[k] = {
+            name: param_value(ctx, x, join(join(path, k), str(name)))
+            for name, x in (p or {}).items()
+        }
+        for name in out[k]:
+            if not isinstance(name, str) or not _PARAM.match(name):
+                raise ctx.error(
+                    join(join(path, k), str(name)), "a parameter name [A-Za-z][A-Za-z0-9_]*"
+                )
+    return out

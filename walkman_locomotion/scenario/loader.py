@@ -16,17 +16,29 @@ import yaml
 
 from walkman_locomotion.exceptions import ScenarioError
 from walkman_locomotion.scenario import criteria
-from walkman_locomotion.scenario.fields import FieldReader, UniqueKeyLoader, join, opt
+from walkman_locomotion.scenario.fields import (
+    FieldReader,
+    UniqueKeyLoader,
+    join,
+    node_parameters,
+    opt,
+)
 from walkman_locomotion.scenario.schema import (
+    DISTURBANCE_KINDS,
     DRIVERS,
+    FOOT_PLACEMENT_OPTIMIZE,
+    FOOT_PLACEMENTS,
     FOOTSTEP_FRAMES,
     MODES,
+    REPLANNER,
     SIDES,
     VARIANTS,
+    BallThrow,
     BoxTerrain,
     CommandSpec,
     Criterion,
     Disturbance,
+    DisturbanceSpec,
     FallRule,
     FlatTerrain,
     FootstepCommand,
@@ -40,7 +52,6 @@ from walkman_locomotion.scenario.schema import (
 )
 
 _NAME = re.compile(r"^[a-z0-9][a-z0-9_\-]*$")
-_PARAM = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 
 
 def _robot(ctx: FieldReader, v: Any, path: str) -> RobotSpec:
@@ -111,8 +122,24 @@ def _terrain(ctx: FieldReader, v: Any, path: str) -> TerrainSpec:
     )
 
 
-def _disturbance(ctx: FieldReader, v: Any, path: str) -> Disturbance:
-    d = ctx.mapping(v, path, ("t", "duration", "body", "force"), ("torque",))
+def _ball(ctx: FieldReader, d: dict[str, Any], path: str) -> BallThrow:
+    d = ctx.mapping(d, path, ("kind", "t", "mass", "radius", "position", "velocity"))
+    return BallThrow(
+        t=ctx.number(d["t"], join(path, "t"), 0.0),
+        mass=ctx.number(d["mass"], join(path, "mass"), 0.0, strict_lo=True),
+        radius=ctx.number(d["radius"], join(path, "radius"), 0.0, strict_lo=True),
+        position=ctx.vector(d["position"], join(path, "position"), 3, "[x, y, z] in m"),  # type: ignore[arg-type]
+        velocity=ctx.vector(d["velocity"], join(path, "velocity"), 3, "[vx, vy, vz] in m/s"),  # type: ignore[arg-type]
+    )
+
+
+def _disturbance(ctx: FieldReader, v: Any, path: str) -> DisturbanceSpec:
+    kind = "push"
+    if isinstance(v, dict) and "kind" in v:
+        kind = ctx.string(v["kind"], join(path, "kind"), DISTURBANCE_KINDS)
+    if kind == "ball":
+        return _ball(ctx, v, path)
+    d = ctx.mapping(v, path, ("t", "duration", "body", "force"), ("kind", "torque"))
     return Disturbance(
         t=ctx.number(d["t"], join(path, "t"), 0.0),
         duration=ctx.number(d["duration"], join(path, "duration"), 0.0, strict_lo=True),
@@ -168,51 +195,6 @@ def _command(ctx: FieldReader, v: Any, path: str) -> CommandSpec:
     )
 
 
-def _param_value(ctx: FieldReader, v: Any, path: str) -> Any:
-    """A ROS parameter value: scalar, homogeneous list, or nested mapping (dotted names)."""
-    if isinstance(v, dict):
-        if not v:
-            raise ctx.error(path, "a parameter value or a non-empty mapping of sub-parameters", v)
-        for k in v:
-            if not isinstance(k, str) or not _PARAM.match(k):
-                raise ctx.error(join(path, str(k)), "a parameter name [A-Za-z][A-Za-z0-9_]*")
-        return {k: _param_value(ctx, x, join(path, k)) for k, x in v.items()}
-    if isinstance(v, list):
-        kinds = {
-            bool if isinstance(x, bool) else float if isinstance(x, (int, float)) else type(x)
-            for x in v
-        }
-        if not v or len(kinds) != 1 or not kinds <= {bool, float, str}:
-            raise ctx.error(path, "a non-empty list of numbers, of booleans or of strings", v)
-        return (
-            [float(x) for x in v]
-            if kinds == {float} and any(isinstance(x, float) for x in v)
-            else list(v)
-        )
-    if isinstance(v, (bool, int, float, str)):
-        return v
-    raise ctx.error(path, "a number, boolean, string, list or mapping", v)
-
-
-def _nodes(ctx: FieldReader, v: Any, path: str, known: Iterable[str]) -> dict[str, dict[str, Any]]:
-    keys = sorted(known)
-    d = ctx.mapping(v, path, optional=keys)
-    out: dict[str, dict[str, Any]] = {}
-    for k, p in d.items():
-        if p is not None and not isinstance(p, dict):
-            raise ctx.error(join(path, k), "a mapping of ROS parameter names to values", p)
-        out[k] = {
-            name: _param_value(ctx, x, join(join(path, k), str(name)))
-            for name, x in (p or {}).items()
-        }
-        for name in out[k]:
-            if not isinstance(name, str) or not _PARAM.match(name):
-                raise ctx.error(
-                    join(join(path, k), str(name)), "a parameter name [A-Za-z][A-Za-z0-9_]*"
-                )
-    return out
-
-
 def _with_args(
     ctx: FieldReader,
     d: dict[str, Any],
@@ -248,6 +230,32 @@ def _criterion(ctx: FieldReader, v: Any, path: str) -> Criterion:
     return Criterion(name, _with_args(ctx, d, path, info.fn, ("metric", "min", "max")), lo, hi)
 
 
+def _foot_placement(ctx: FieldReader, v: Any, nodes: dict[str, dict[str, Any]]) -> str:
+    """`foot_placement`: one of FOOT_PLACEMENTS, on a walking graph, not contradicted by `nodes`."""
+    choice = ctx.string(v, "foot_placement", FOOT_PLACEMENTS)
+    if "mpc_planner" not in nodes:
+        raise ctx.error(
+            "foot_placement",
+            "a walking graph: the MPC it configures under nodes.mpc_planner",
+            sorted(nodes),
+        )
+    walking = nodes["mpc_planner"].get("walking")
+    optimize = walking.get("optimize_footsteps") if isinstance(walking, dict) else None
+    implied = FOOT_PLACEMENT_OPTIMIZE[choice]
+    if optimize is not None and optimize != implied:
+        raise ctx.error(
+            "nodes.mpc_planner.walking.optimize_footsteps",
+            f"{implied} or unset (foot_placement: {choice} sets it)",
+            optimize,
+        )
+    if REPLANNER in nodes and choice != "forward_model":
+        raise ctx.error(
+            f"nodes.{REPLANNER}",
+            f"no such node with foot_placement: {choice} (it runs with forward_model only)",
+        )
+    return choice
+
+
 _TOP_REQUIRED = ("duration",)
 _TOP_OPTIONAL = (
     "name",
@@ -260,6 +268,7 @@ _TOP_OPTIONAL = (
     "disturbances",
     "commands",
     "nodes",
+    "foot_placement",
     "fall",
     "criteria",
 )
@@ -286,6 +295,8 @@ def parse_scenario(
                 commands[i].t,
             )
     terrain = ctx.seq(d.get("terrain"), "terrain")
+    nodes = node_parameters(ctx, d.get("nodes") or {}, "nodes", node_keys)
+    placement = opt(ctx, d, "foot_placement", "", None, lambda x, p: _foot_placement(ctx, x, nodes))
     return Scenario(
         name=name,
         description=opt(ctx, d, "description", "", "", ctx.string),
@@ -301,7 +312,8 @@ def parse_scenario(
             for i, x in enumerate(ctx.seq(d.get("disturbances"), "disturbances"))
         ),
         commands=commands,
-        nodes=_nodes(ctx, d.get("nodes") or {}, "nodes", node_keys),
+        nodes=nodes,
+        foot_placement=placement,
         fall=_fall(ctx, d["fall"], "fall") if d.get("fall") is not None else FallRule(),
         criteria=tuple(
             _criterion(ctx, c, f"criteria[{i}]")

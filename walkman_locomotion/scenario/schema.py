@@ -17,6 +17,15 @@ MODES = ("lockstep", "realtime")
 DRIVERS = ("mujoco", "rigid_body")  # the sim_bridge node's module: docs/driver.md
 SIDES = ("left", "right")
 FOOTSTEP_FRAMES = ("odom", "l_sole", "r_sole")
+FOOT_PLACEMENTS = ("mpc", "forward_model", "none")
+"""How footholds react to disturbances (`Scenario.foot_placement`, docs/scenarios.md): 'mpc' the
+footstep-optimizing MPC (eq. 3.7-3.8), 'forward_model' the predefined-footstep MPC (eq. 3.4) with
+the chapter-4 `forward_model_replanner` node, 'none' the predefined-footstep MPC alone."""
+FOOT_PLACEMENT_OPTIMIZE = {"mpc": True, "forward_model": False, "none": False}
+"""The mpc_planner's `walking.optimize_footsteps` each foot placement sets."""
+REPLANNER = "forward_model_replanner"
+"""The node key `foot_placement: forward_model` adds to the graph."""
+DISTURBANCE_KINDS = ("push", "ball")
 
 
 @dataclass(frozen=True)
@@ -112,6 +121,29 @@ class Disturbance:
 
 
 @dataclass(frozen=True)
+class BallThrow:
+    """A ball released at sim time `t`: a MuJoCo free body that collides with the robot.
+
+    Until `t` the ball rests far from the robot; at `t` it is set to `position` with `velocity`
+    and flies ballistically (gravity, no drag) until it hits something.
+
+    Attributes:
+        t: release time [s].  mass: [kg].  radius: [m].
+        position: (3,) release position of its centre in `world` [m].
+        velocity: (3,) release velocity in `world` [m/s].
+    """
+
+    t: float
+    mass: float
+    radius: float
+    position: tuple[float, float, float]
+    velocity: tuple[float, float, float]
+
+
+DisturbanceSpec = Disturbance | BallThrow
+
+
+@dataclass(frozen=True)
 class VelocityCommand:
     """From sim time `t` on, walk with base-frame velocity (vx, vy [m/s], wz [rad/s])."""
 
@@ -192,9 +224,11 @@ class Scenario:
         driver: the driver run as node `sim_bridge`: 'mujoco' or 'rigid_body' (docs/driver.md).
         physics: simulation rates.
         terrain: terrain pieces (default: flat ground).
-        disturbances: pushes.
+        disturbances: pushes (`Disturbance`) and thrown balls (`BallThrow`), in file order.
         commands: the command schedule (velocity or footstep commands at sim times).
         nodes: node key (orchestrator registry) -> ROS parameters of that node.
+        foot_placement: one of FOOT_PLACEMENTS, or None: the nodes as `nodes` lists them (the
+            orchestrator applies it: `orchestrator.foot_placement`).
         fall: the fall rule.
         criteria: the pass/fail checks.
         source: the file it was loaded from (None when built in code).
@@ -208,9 +242,20 @@ class Scenario:
     driver: str = "mujoco"
     physics: PhysicsSpec = field(default_factory=PhysicsSpec)
     terrain: tuple[TerrainSpec, ...] = (FlatTerrain(),)
-    disturbances: tuple[Disturbance, ...] = ()
+    disturbances: tuple[DisturbanceSpec, ...] = ()
     commands: tuple[CommandSpec, ...] = ()
     nodes: dict[str, dict[str, Any]] = field(default_factory=dict)
+    foot_placement: str | None = None
     fall: FallRule = field(default_factory=FallRule)
     criteria: tuple[Criterion, ...] = ()
     source: Path | None = None
+
+    @property
+    def pushes(self) -> tuple[Disturbance, ...]:
+        """The disturbances that are pushes (applied wrenches)."""
+        return tuple(d for d in self.disturbances if isinstance(d, Disturbance))
+
+    @property
+    def balls(self) -> tuple[BallThrow, ...]:
+        """The disturbances that are thrown balls."""
+        return tuple(d for d in self.disturbances if isinstance(d, BallThrow))

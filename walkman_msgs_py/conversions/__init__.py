@@ -8,7 +8,7 @@
 - `sensors`: /clock, joint states, IMU, foot wrenches, ground truth.
 - `commands`: joint commands, velocity commands.
 - `locomotion`: locomotion reference, estimated state, WBC diagnostics.
-- `footsteps`: footstep plans and status.
+- `footsteps`: footstep plans, status and corrections.
 - `paths`: planned paths and stamped points (display only, no `_from_ros`).
 """
 
@@ -19,6 +19,8 @@ from walkman_msgs_py.conversions.commands import (
     velocity_command_to_ros,
 )
 from walkman_msgs_py.conversions.footsteps import (
+    footstep_correction_from_ros,
+    footstep_correction_to_ros,
     footstep_plan_from_ros,
     footstep_plan_to_ros,
     footstep_status_from_ros,
@@ -70,6 +72,8 @@ __all__ = [
     "diagnostics_to_ros",
     "estimated_state_from_ros",
     "estimated_state_to_ros",
+    "footstep_correction_from_ros",
+    "footstep_correction_to_ros",
     "footstep_plan_from_ros",
     "footstep_plan_to_ros",
     "footstep_status_from_ros",

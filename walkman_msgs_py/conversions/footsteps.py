@@ -1,4 +1,4 @@
-"""Footstep plans and footstep status (walkman_msgs/FootstepPlan, walkman_msgs/FootstepStatus)."""
+"""Footstep plans, status and corrections (walkman_msgs/FootstepPlan, -Status, -Correction)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,12 @@ from typing import Any
 from walkman_msgs_py import frames
 from walkman_msgs_py.conversions.common import walkman_msgs
 from walkman_msgs_py.conversions.geometry import pose_from_ros, pose_to_ros
-from walkman_msgs_py.records import FootstepPlanRecord, FootstepRecord, FootstepStatusRecord
+from walkman_msgs_py.records import (
+    FootstepCorrectionRecord,
+    FootstepPlanRecord,
+    FootstepRecord,
+    FootstepStatusRecord,
+)
 from walkman_msgs_py.time import seconds_to_stamp, stamp_to_seconds
 
 
@@ -65,5 +70,31 @@ def footstep_status_from_ros(m: Any) -> FootstepStatusRecord:
         m.side,
         pose_from_ros(m.commanded_pose),
         pose_from_ros(m.measured_pose),
+        m.reason,
+    )
+
+
+def footstep_correction_to_ros(r: FootstepCorrectionRecord) -> Any:
+    """FootstepCorrectionRecord -> walkman_msgs/FootstepCorrection (frame odom)."""
+    m = walkman_msgs().FootstepCorrection()
+    m.header.stamp = seconds_to_stamp(r.t)
+    m.header.frame_id = frames.ODOM
+    m.plan_stamp = seconds_to_stamp(r.plan_t)
+    m.step_index, m.side = int(r.step_index), int(r.side)
+    m.pose = pose_to_ros(r.pose)
+    m.duration_change = float(r.duration_change)
+    m.reason = r.reason
+    return m
+
+
+def footstep_correction_from_ros(m: Any) -> FootstepCorrectionRecord:
+    """walkman_msgs/FootstepCorrection -> FootstepCorrectionRecord (the planner validates it)."""
+    return FootstepCorrectionRecord(
+        stamp_to_seconds(m.header.stamp),
+        stamp_to_seconds(m.plan_stamp),
+        m.step_index,
+        m.side,
+        pose_from_ros(m.pose),
+        m.duration_change,
         m.reason,
     )

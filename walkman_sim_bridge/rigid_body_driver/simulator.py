@@ -36,6 +36,7 @@ import pinocchio as pin
 
 import walkman_description
 import walkman_description.params
+from walkman_locomotion.exceptions import ConfigError
 from walkman_msgs_py import frames
 from walkman_msgs_py.errors import ContractError
 from walkman_msgs_py.records import (
@@ -85,7 +86,16 @@ class RigidBodySimulator:
     v: np.ndarray
 
     def __init__(self, config: SimConfig, contact: ContactConfig | None = None) -> None:
-        """Build the model of `config.variant` (call `reset` before `step`)."""
+        """Build the model of `config.variant` (call `reset` before `step`).
+
+        Raises:
+            ConfigError: `config.balls` is not empty (thrown balls need MuJoCo's contacts).
+        """
+        if config.balls:
+            raise ConfigError(
+                f"the rigid-body driver has no thrown balls ({len(config.balls)} given): "
+                "use the MuJoCo bridge"
+            )
         model = walkman_description.load_pinocchio(config.variant, config.foot_size)
         names = tuple(walkman_description.joint_names(config.variant))
         if tuple(model.names[2:]) != names:

@@ -1,4 +1,4 @@
-"""The forward-model replanner node over DDS, in-process: estimate + plan in, moved plan out."""
+"""The forward-model replanner node over DDS, in-process: estimate + plan in, corrections out."""
 
 from __future__ import annotations
 
@@ -21,6 +21,7 @@ from walkman_msgs_py.records import (
     LEFT,
     RIGHT,
     EstimatedStateRecord,
+    FootstepCorrectionRecord,
     FootstepPlanRecord,
     FootstepRecord,
     Pose,
@@ -64,10 +65,14 @@ def test_node_publishes_the_moved_touchdown(context: rclpy.Context) -> None:
     driver = Node("driver", context=context)
     estimate_pub = make_publisher(driver, topics.ESTIMATED_STATE)
     plan_pub = make_publisher(driver, topics.ACTIVE_PLAN)
-    inbox: list[FootstepPlanRecord] = []
+    inbox: list[FootstepCorrectionRecord] = []
     make_subscription(
-        driver, topics.FOOTSTEPS, lambda m: inbox.append(cv.footstep_plan_from_ros(m))
+        driver,
+        topics.FOOTSTEP_CORRECTIONS,
+        lambda m: inbox.append(cv.footstep_correction_from_ros(m)),
     )
+    plans: list[FootstepPlanRecord] = []  # nothing on /footsteps any more
+    make_subscription(driver, topics.FOOTSTEPS, lambda m: plans.append(m))
     node = ForwardModelReplannerNode(
         context=context,
         parameter_overrides=[
@@ -85,15 +90,14 @@ def test_node_publishes_the_moved_touchdown(context: rclpy.Context) -> None:
     deadline = time.monotonic() + 30
     t = 1.5
     while not inbox:
-        assert time.monotonic() < deadline, "no adjusted plan on /footsteps"
+        assert time.monotonic() < deadline, "no correction on /footstep_corrections"
         estimate_pub.publish(cv.estimated_state_to_ros(_estimate(t, 0.9)))  # fast: a longer step
         t = min(t + 0.005, 1.9)
         executor.spin_once(timeout_sec=0.02)
-    moved = inbox[0]
-    assert moved.frame_id == "odom" and moved.t == pytest.approx(1.0)
-    assert moved.steps[0].side == RIGHT and len(moved.steps) == 3
-    assert moved.steps[0].pose.position[0] > 0.3 + 0.03
-    np.testing.assert_allclose(moved.steps[1].pose.position, [0.6, HALF, 0.0])
+    fix = inbox[0]
+    assert fix.plan_t == pytest.approx(1.0) and fix.step_index == 0 and fix.side == RIGHT
+    assert fix.pose.position[0] > 0.3 + 0.03 and fix.pose.position[2] == 0.0
+    assert fix.reason.startswith("forward_model: ") and not plans
     assert node.published >= 1
     assert "TICKSTATS node=forward_model_replanner" in node.tick_stats.line()
     executor.shutdown()

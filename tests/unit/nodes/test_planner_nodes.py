@@ -37,12 +37,14 @@ from walkman_msgs_py import conversions as cv
 from walkman_msgs_py import topics
 from walkman_msgs_py.qos import make_publisher, make_subscription
 from walkman_msgs_py.records import (
+    ADJUSTED,
     COMPLETED,
     LEFT,
     REJECTED,
     RIGHT,
     STARTED,
     EstimatedStateRecord,
+    FootstepCorrectionRecord,
     FootstepPlanRecord,
     FootstepRecord,
     LocomotionReferenceRecord,
@@ -88,7 +90,13 @@ class Driver:
         self.node = keep(Node("driver", context=context))
         self.pub = {
             t.name: make_publisher(self.node, t)
-            for t in (topics.ESTIMATED_STATE, topics.CMD_VEL, topics.FOOTSTEPS, topics.ACTIVE_PLAN)
+            for t in (
+                topics.ESTIMATED_STATE,
+                topics.CMD_VEL,
+                topics.FOOTSTEPS,
+                topics.ACTIVE_PLAN,
+                topics.FOOTSTEP_CORRECTIONS,
+            )
         }
         self.plans: list[FootstepPlanRecord] = []
         self.statuses: list = []
@@ -209,6 +217,81 @@ def test_footstep_planner_plans_times_and_rejects(context: rclpy.Context) -> Non
     d.close()
 
 
+def _land_on_schedule(d: Driver) -> None:
+    """Put a sole on its foothold in the estimate of its touch-down tick (the latest plan's)."""
+    plan, t = d.plans[-1], d.plans[-1].t
+    for step in plan.steps:
+        t += step.transfer_duration + step.swing_duration
+        if d.t + 1e-9 < t <= d.t + 0.001 + 1e-9:
+            d.soles[step.side] = Pose(step.pose.position.copy(), step.pose.quat.copy())
+
+
+def _correction(d: Driver, plan: FootstepPlanRecord, index: int, position: np.ndarray) -> None:
+    fix = FootstepCorrectionRecord(
+        d.t, plan.t, index, plan.steps[index].side, Pose(position.copy()), 0.0, "test"
+    )
+    d.pub[topics.FOOTSTEP_CORRECTIONS.name].publish(cv.footstep_correction_to_ros(fix))
+
+
+def test_footstep_planner_merges_a_correction_and_keeps_walking(context: rclpy.Context) -> None:
+    """On /cmd_vel, lockstep rules (decision_period): corrections received mid-step, of the step
+    in the air and of the next one, are merged at the next decision instant into the plan from
+    the last touch-down, reported ADJUSTED and walked (the rolled plan keeps the next one's),
+    and the walk goes on; one of the step in the air within the lock time is REJECTED."""
+    sequencer = FootstepSequencer(FootstepSequencerConfig(footsteps=FC))
+    overrides = [Parameter("decision_period", value=0.1)]
+    planner = keep(FootstepPlannerNode(sequencer, context=context, parameter_overrides=overrides))
+    d = Driver(context, planner)
+    d.matched(topics.ESTIMATED_STATE.name, topics.CMD_VEL.name, topics.FOOTSTEP_CORRECTIONS.name)
+    vx = VelocityCommandRecord(0.3)
+    d.tick(10)
+    d.pub[topics.CMD_VEL.name].publish(cv.velocity_command_to_ros(vx))
+    while len(d.plans) < 2:  # P0 from standing, P1 rolled at its first touch-down
+        if d.plans:
+            _land_on_schedule(d)
+        d.tick()
+    p1 = d.plans[1]
+    lift_off = p1.t + p1.steps[0].transfer_duration
+    touch_down = lift_off + p1.steps[0].swing_duration
+    while d.t < lift_off + 0.1:
+        d.tick()
+    asked = [p1.steps[i].pose.position + np.array([0.03, 0.0, 0.0]) for i in (0, 1)]
+    for index in (0, 1):
+        _correction(d, p1, index, asked[index])
+    decided = round(lift_off + 0.2, 9)  # the next decision instant: (n + 1/2) x 0.1 s
+    while d.t < touch_down - 0.14:  # the step in the air lands within the lock time
+        _land_on_schedule(d)
+        d.tick()
+    _correction(d, p1, 0, asked[0] + np.array([0.02, 0.0, 0.0]))
+    while d.t < touch_down + 0.005:
+        _land_on_schedule(d)
+        d.tick()
+    adjusted = [s for s in d.statuses if s.status == ADJUSTED]
+    assert [s.step_index for s in adjusted] == [0, 1]
+    assert [s.t for s in adjusted] == pytest.approx([decided] * 2, abs=1e-9)
+    assert all(s.reason == "moved 0.030 m; test" for s in adjusted)
+    merged = next(p for p in d.plans if p.steps[0].pose.position[0] == asked[0][0])
+    assert merged.t == p1.t  # the plan from the last touch-down, one plan for both
+    np.testing.assert_allclose(merged.steps[1].pose.position, asked[1])
+    (rejected,) = [s for s in d.statuses if s.status == REJECTED]
+    assert "within the lock time 0.15 s" in rejected.reason
+    assert rejected.t == pytest.approx(round(touch_down - 0.1, 9), abs=1e-9)
+    done = [s for s in d.statuses if s.status == COMPLETED]
+    np.testing.assert_allclose(done[-1].commanded.position, asked[0])  # landed where moved
+    assert d.plans[-1].t == pytest.approx(touch_down)  # rolled at the landing: the pin kept
+    np.testing.assert_allclose(d.plans[-1].steps[0].pose.position, asked[1])
+    assert sequencer.command == vx and not sequencer.explicit  # the velocity command is kept
+    landed = len(done)
+    while d.t < touch_down + 2 * FC.step_duration + 0.01:
+        _land_on_schedule(d)
+        d.tick()
+    done = [s for s in d.statuses if s.status == COMPLETED]
+    assert len(done) == landed + 2  # it keeps walking
+    np.testing.assert_allclose(done[landed].commanded.position, asked[1])
+    assert d.plans[-1].steps[0].pose.position[0] > asked[1][0]  # rolling on from the moved step
+    d.close()
+
+
 def _walk(d: Driver, t_end: float, on_tick: Callable[[float], None] | None = None) -> None:
     """Lockstep with the MPC planner: estimate at t, wait for its reference, track it."""
     t = 0.0
@@ -286,6 +369,54 @@ def test_both_nodes_walk_a_velocity_command_together(context: rclpy.Context, str
         2 * 0.3 * FC.step_duration, abs=1e-3
     )  # two steps, then stop
     assert not footsteps.sequencer.walking
+    d.close()
+
+
+def test_both_nodes_move_the_step_in_the_air_at_fixed_instants(context: rclpy.Context) -> None:
+    """Lockstep parameters on both nodes: a correction of the swinging step is merged at the
+    next decision instant d, the MPC planner takes the merged plan at d + plan_delay (the tick
+    after the reference of that estimate), the swing lands on the moved foothold and the walk
+    goes on on the velocity command."""
+    sequencer = FootstepSequencer(FootstepSequencerConfig(footsteps=FC))
+    grid = [Parameter("decision_period", value=0.1)]
+    footsteps = keep(FootstepPlannerNode(sequencer, context=context, parameter_overrides=grid))
+    overrides = [
+        *grid,
+        Parameter("plan_delay", value=0.02),
+        Parameter("walking.footsteps.half_foot_distance", value=L),
+    ]
+    mpc = keep(MpcPlannerNode(context=context, parameter_overrides=overrides))
+    d = Driver(context, footsteps, mpc)
+    d.matched(topics.ESTIMATED_STATE.name, topics.CMD_VEL.name, topics.FOOTSTEP_CORRECTIONS.name)
+    d.spin_until(
+        lambda: d.pub[topics.ESTIMATED_STATE.name].get_subscription_count() >= 2, what="both"
+    )
+    asked: list[np.ndarray] = []
+    taken: list[float] = []  # when the MPC planner's step 0 became the moved one
+
+    def on_tick(t: float) -> None:
+        if t == 0.02:
+            d.pub[topics.CMD_VEL.name].publish(
+                cv.velocity_command_to_ros(VelocityCommandRecord(0.3))
+            )
+        if d.plans and not asked:
+            p0 = d.plans[0]
+            if t >= p0.t + p0.steps[0].transfer_duration + 0.1:  # in the air
+                asked.append(p0.steps[0].pose.position + np.array([0.03, -0.02, 0.0]))
+                _correction(d, p0, 0, asked[0])
+        steps = mpc.generator.schedule.steps if mpc.generator is not None else ()
+        if asked and not taken and steps and np.allclose(steps[0].position, asked[0]):
+            taken.append(t)
+
+    _walk(d, 1.6, on_tick)
+    (adjusted,) = [s for s in d.statuses if s.status == ADJUSTED]
+    decided = adjusted.t
+    assert round(decided / 0.1 - 0.5, 6) % 1.0 == 0.0  # a decision instant
+    assert taken == pytest.approx([decided + 0.02 + 0.001], abs=1e-9)
+    (done, *_) = [s for s in d.statuses if s.status == COMPLETED]
+    np.testing.assert_allclose(done.commanded.position, asked[0])
+    np.testing.assert_allclose(done.measured.position, asked[0], atol=2e-3)  # the swing got there
+    assert footsteps.sequencer.command == VelocityCommandRecord(0.3) and footsteps.sequencer.walking
     d.close()
 
 

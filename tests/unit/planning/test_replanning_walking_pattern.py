@@ -130,6 +130,50 @@ def test_explicit_plan_is_validated_then_executed():
         np.testing.assert_allclose(e.commanded.position, step.position)
 
 
+def test_a_plan_moving_the_step_in_the_air_retargets_the_swing_and_the_mpc():
+    """A correction of the swinging step (thesis ch. 4), handed over mid-swing as the plan from
+    its start: the sole lands on the moved foothold from a continuous swing, the step keeps its
+    id, and the CoM plan (eq. 3.4) puts the ZMP over the moved foothold; a walk without it does
+    neither."""
+    plan = [
+        Footstep(RIGHT, np.array([0.2, -L, 0.0]), 0.0, 0.05, 0.6, 0.4),
+        Footstep(LEFT, np.array([0.4, L, 0.0]), 0.0, 0.05, 0.6, 0.2),
+        Footstep(RIGHT, np.array([0.4, -L, 0.0]), 0.0, 0.05, 0.6, 0.2),
+    ]
+    moved = [replace(plan[0], position=np.array([0.24, -L - 0.03, 0.0])), *plan[1:]]
+    walks = []
+    for correct in (False, True):
+        wpg = make()
+        run(wpg, 0.0, 0.1)
+        assert wpg.set_footstep_plan(plan, 0.1) == []
+        targets = run(wpg, 0.1, 0.8)  # the right swing: 0.5 .. 1.1 s
+        if correct:
+            assert wpg.set_footstep_plan(moved, 0.1) == []  # from the plan's start
+        walks.append(targets + run(wpg, 0.8, 2.0))
+    plain, corrected = ({round(t.t, 6): t for t in w} for w in walks)
+    swing = [corrected[round(k * DT, 6)].feet[RIGHT] for k in range(79, 113)]  # to 1.12 s
+    steps = [
+        np.linalg.norm(b.position - a.position) for a, b in zip(swing, swing[1:], strict=False)
+    ]
+    assert max(steps) < 0.02  # continuous: no jump at the hand-over (0.79 -> 0.8 s) nor landing
+    np.testing.assert_allclose(swing[-4].position[:2], moved[0].position[:2], atol=1e-3)  # 1.09 s
+    np.testing.assert_allclose(corrected[1.2].feet[RIGHT].position, moved[0].position, atol=1e-9)
+    np.testing.assert_allclose(plain[1.2].feet[RIGHT].position, plan[0].position, atol=1e-9)
+    right = [e for e in events(walks[1]) if e.side == RIGHT]
+    assert [e.status for e in right[:2]] == [STARTED, COMPLETED]
+    assert right[0].step_id == right[1].step_id  # the same step of the walk
+    np.testing.assert_allclose(right[1].commanded.position, moved[0].position)
+    # the CoM plan re-made after the hand-over: the ZMP in the right stance (1.3 .. 1.9 s)
+    for t in (0.85, 1.0):
+        a, b = plain[t].com.plan, corrected[t].com.plan
+        stance = (b.t >= 1.35) & (b.t <= 1.85)
+        assert stance.sum() >= 3 and np.array_equal(a.t, b.t)
+        shift = b.zmp[stance] - a.zmp[stance]
+        np.testing.assert_allclose(shift.mean(axis=0), [0.04, -0.03], atol=0.01)
+    zmp = [corrected[round(t, 6)].zmp - plain[round(t, 6)].zmp for t in np.arange(1.4, 1.8, DT)]
+    np.testing.assert_allclose(np.mean(zmp, axis=0)[:2], [0.04, -0.03], atol=0.01)
+
+
 def test_touch_down_reanchors_the_plan_on_the_measured_sole():
     """§3.3.1: the plan continues from where the sole really landed (support-foot frame)."""
     wpg = make()

@@ -12,6 +12,7 @@ from collections import OrderedDict, deque
 from collections.abc import Callable
 from typing import Any, Literal
 
+from walkman_locomotion.planning.footsteps.decisions import plan_decided_at
 from walkman_msgs_py import cdr
 from walkman_msgs_py.records import LocomotionReferenceRecord, SensorReadings
 from walkman_msgs_py.time import opens_period, seconds_to_nanoseconds
@@ -193,21 +194,26 @@ class PlanHandover:
     """When the planner takes a new footstep plan: at the plan's start, or `delay` s after it.
 
     A plan starting in the future (from standing) is taken at its start; one already started
-    (re-made at a touch-down) `delay` [s] of sim time after its start: the same tick in every
-    run, whatever the delivery delay. Taken earlier, the generator's own re-anchoring at that
-    touch-down would shift the steps twice.
+    `delay` [s] of sim time after it was made: the same tick in every run, whatever the delivery
+    delay (< `delay`). Made at a touch-down, that is `delay` after its start (taken earlier, the
+    generator's own re-anchoring at that touch-down would shift the steps twice); with a
+    `period` (the footstep planner's `decision_period`), one that merged a correction while a
+    step is walked was made at a decision instant, which `plan_decided_at` tells.
     """
 
-    def __init__(self, delay: float) -> None:
-        """Nothing pending; `delay` [s] sim time."""
+    def __init__(self, delay: float, period: float = 0.0) -> None:
+        """Nothing pending; `delay` [s] sim time; `period` [s] (0: no decision grid)."""
         self._delay = delay
+        self._period = period
         self._pending: tuple[list[Any], float, float] | None = None  # steps, t0, hand-over [s]
 
     def offer(self, steps: list[Any], t0: float, now: float) -> None:
         """A plan of `steps` starting at `t0` [s] came at sim time `now` [s] (replaces any)."""
-        # re-made at a touch-down (t0 <= now) or from standing (t0 = decision + start_delay)
-        started = t0 <= now + self._delay
-        self._pending = (steps, t0, t0 + (self._delay if started else 0.0))
+        if t0 > now + self._delay:  # from standing (t0 = decision + start_delay)
+            self._pending = (steps, t0, t0)
+            return
+        made = plan_decided_at(t0, now, self._period)  # a touch-down, or mid-step
+        self._pending = (steps, t0, made + self._delay)
 
     def due(self, t: float) -> tuple[list[Any], float] | None:
         """(steps, t0) of the pending plan if sim time `t` [s] reached its hand-over, else None."""

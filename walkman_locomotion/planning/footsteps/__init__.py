@@ -2,6 +2,8 @@
 
 - `velocity`: footsteps from a velocity command with turning (eq. 3.6); footstep-plan validation.
 - `sequencer`: the walking timeline: which footsteps are walked, lift-off and touch-down times.
+- `corrections`: foothold corrections (thesis ch. 4) merged into the active plan, clamped to reach.
+- `decisions`: the lockstep decision grid: when inputs and corrections are applied.
 - `contact_schedule`: timed double/single-support phases, their polygons and ZMP references.
 - `swing`: swing-foot trajectories from lift-off to touch-down.
 """

@@ -19,21 +19,32 @@ Rules:
   given. The latest *distinct* velocity command wins again (re-sent identical ones are ignored).
 - Velocity commands are checked at the boundary: NaN / inf are rejected (the previous command is
   kept), values beyond the configured speeds are clamped; both are reported as messages.
+- A foothold correction (/footstep_corrections, thesis ch. 4) adjusts one step not yet landed of
+  whatever plan is walked, clamped to reach (`corrections.merge_correction`), and keeps the
+  velocity command: ADJUSTED (by how much, what was clamped) or REJECTED (landed, in the air
+  within `corrections.lock_time` of its touch-down or with a timing change, unknown index, side,
+  invalid values). The step in the air keeps its timing; the MPC planner retargets its swing.
+  An adopted correction is pinned to its step: the plan re-generated at a touch-down keeps it; a
+  new command or plan drops the pins.
 
 Each input returns a `SequencerUpdate`: the new active plan to publish (if it changed), footstep
 statuses (STARTED at lift-off, COMPLETED at touch-down with the measured sole, REJECTED with the
-reason) and human-readable notes for the node's log.
+reason, ADJUSTED with the pose adopted) and human-readable notes for the node's log.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from walkman_locomotion.exceptions import ConfigError
 from walkman_locomotion.planning.footsteps.contact_schedule import ContactSchedule, FootPose
+from walkman_locomotion.planning.footsteps.corrections import (
+    CorrectionBook,
+    CorrectionConfig,
+    refusal,
+)
 from walkman_locomotion.planning.footsteps.velocity import (
     Footstep,
     FootstepConfig,
@@ -48,11 +59,12 @@ from walkman_msgs_py.records import (
     REJECTED,
     RIGHT,
     STARTED,
+    FootstepCorrectionRecord,
     FootstepPlanRecord,
     FootstepStatusRecord,
     VelocityCommandRecord,
 )
-from walkman_msgs_py.validation import validate_velocity_command
+from walkman_msgs_py.validation import validate_footstep_correction, validate_velocity_command
 
 
 @dataclass(frozen=True)
@@ -65,6 +77,7 @@ class FootstepSequencerConfig:
     """
 
     footsteps: FootstepConfig = field(default_factory=FootstepConfig)
+    corrections: CorrectionConfig = field(default_factory=CorrectionConfig)
     max_forward_speed: float = 0.35  # [m/s] vx
     max_backward_speed: float = 0.15  # [m/s] -vx
     max_lateral_speed: float = 0.15  # [m/s] |vy|
@@ -147,6 +160,7 @@ class FootstepSequencer:
         self._offset = 0  # index of steps[0] in the published active plan
         self._started = False  # steps[0] has lifted off (STARTED sent)
         self._late = False  # steps[0]'s touch-down is due and waits for its contact
+        self._book = CorrectionBook()  # walk-wide step numbers, pinned corrections
         origin = FootPose(np.zeros(3))
         self._schedule = ContactSchedule.from_footsteps(
             0.0, origin, origin, (), fc.foot_rectangle, 0.0, fc.final_transfer_duration
@@ -191,6 +205,7 @@ class FootstepSequencer:
         if clamped == self.command and not self.explicit:
             return SequencerUpdate(notes=notes)
         self.command, self.explicit = clamped, False
+        self._book.pins.clear()
         return replace(self._regenerate(t, soles), notes=notes)
 
     def footsteps(
@@ -212,7 +227,31 @@ class FootstepSequencer:
         if not self.walking:
             self._restart(max(t + self.config.start_delay, plan.t), soles)
         self.command, self.explicit = VelocityCommandRecord(), True
+        self._book.pins.clear()
         return self._activate(kept + steps, t)
+
+    def correction(
+        self, rec: FootstepCorrectionRecord, t: float, soles: tuple[FootPose, FootPose]
+    ) -> SequencerUpdate:
+        """A /footstep_corrections message at t [s]: merged into the active plan, else REJECTED.
+
+        Its step is found by walk number (`CorrectionBook`), so it may come from an earlier plan;
+        the step in the air is taken until `corrections.lock_time` before its touch-down.
+        """
+        in_air = (t, self._schedule.step_times(0)[1]) if self._lifted_off(t) else None
+        try:
+            validate_footstep_correction(rec)
+            lock_time = self.config.corrections.lock_time
+            k, number = self._book.target(rec, self.steps, in_air, lock_time)
+        except ContractError as e:
+            status, note = refusal(t, rec, str(e))
+            return SequencerUpdate(statuses=(status,), notes=(note,))
+        assert self.stance is not None
+        fc = self.config.footsteps
+        steps, status, notes = self._book.adopt(rec, k, number, self.steps, self.stance, fc, t)
+        self.steps, self._offset = steps, 0
+        self._rebuild()
+        return SequencerUpdate(plan_record(self.t0, self.steps), (status,), notes)
 
     def update(
         self,
@@ -246,6 +285,7 @@ class FootstepSequencer:
                 touch_down, self._late = t, False
             landed = soles[step.side]
             statuses.append(status_record(touch_down, COMPLETED, self._offset, step, landed))
+            self._book.touch_down(touch_down)
             stance = list(self.stance)
             stance[step.side] = landed  # §3.3.1: the rest is relative to the measured landing
             self.t0, self.stance = touch_down, (stance[LEFT], stance[RIGHT])
@@ -253,6 +293,7 @@ class FootstepSequencer:
             self._rebuild()
             if not self.explicit and self._nonzero():
                 plan = self._regenerate(t, soles, 1 - step.side).plan
+                plan = self._pinned() or plan
         return SequencerUpdate(plan, tuple(statuses))
 
     # -- internals -------------------------------------------------------------------------------
@@ -260,6 +301,20 @@ class FootstepSequencer:
     def _nonzero(self) -> bool:
         c = self.command
         return bool(c.vx or c.vy or c.wz)
+
+    def _pinned(self) -> FootstepPlanRecord | None:
+        """Re-apply the pinned corrections to a re-generated plan; the merged plan, if any."""
+        assert self.stance is not None
+        steps = self._book.reapply(self.steps, self.stance, self.config.footsteps)
+        if steps is None:
+            return None
+        self.steps = steps
+        self._rebuild()
+        return plan_record(self.t0, self.steps)
+
+    def _lifted_off(self, t: float) -> bool:
+        """steps[0] has lifted off by t [s]."""
+        return bool(self.steps) and (self._started or t >= self._schedule.step_times(0)[0])
 
     def _restart(self, t: float, soles: tuple[FootPose, FootPose]) -> None:
         """Start from standing at t on the measured soles."""
@@ -349,19 +404,4 @@ class FootstepSequencer:
         )
 
 
-def decision_instant(t: float, previous: float, period: float) -> bool:
-    """Whether an instant (n + 1/2) * `period` of sim time lies in (previous, t] [s].
-
-    Inputs applied only there make a run independent of their delivery delay; `period` <= 0:
-    every t is one.
-    """
-    if period <= 0.0:
-        return True
-
-    def instants(x: float) -> int:  # how many lie in (-inf, x]; 1e-9: 0.15 / 0.1 < 1.5 in floats
-        return math.floor(x / period - 0.5 + 1e-9)
-
-    return instants(t) > instants(previous)
-
-
-__all__ = ["FootstepSequencer", "FootstepSequencerConfig", "SequencerUpdate", "decision_instant"]
+__all__ = ["FootstepSequencer", "FootstepSequencerConfig", "SequencerUpdate"]

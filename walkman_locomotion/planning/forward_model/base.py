@@ -12,7 +12,7 @@ A model is a `PlanarModel`: casadi Functions built once at construction,
     dynamics(x, τ, c)      -> ẋ             τ: time since the start of the step
     reference(x0, p, T)    -> c             closed-loop reference, fixed at the start of a step
     rollout(x0, p, T)      -> X (nx, N+1)   states at t = 0, T/N, ..., T (RK4, N fixed)
-    rollout_end(x0, p, T)  -> x_T (nx,)
+    rollout_end(x0, p, T)  -> x_T (nx,)     (`build_step`: its substep k, for a compiled loop)
     touchdown(x, θ⁺, p)    -> (x0⁺ (nx,), p⁺)  state and parameter of the next step
     placement(x, θ⁺, p)    -> Δu  next foot relative to the current stance foot [m]
 
@@ -135,6 +135,27 @@ def build_rollouts(
     rollout = ca.Function(f"{name}_rollout", [x0, p, T], [ca.horzcat(*states)], names, ["X"])
     rollout_end = ca.Function(f"{name}_rollout_end", [x0, p, T], [x], names, ["x_end"])
     return rollout, rollout_end
+
+
+def build_step(name: str, dynamics: ca.Function, n_steps: int) -> ca.Function:
+    """Substep k of `build_rollouts`' RK4 as a Function of k, for a compiled loop (codegen.py).
+
+    The same expressions as the rollout's substep k: h = T / n_steps, t = k h, so a loop over
+    k = 0..n_steps-1 computes the rollout's states operation for operation.
+
+    Args:
+        name: Function name.
+        dynamics: ẋ = f(x, τ, c).
+        n_steps: RK4 substeps per step.
+
+    Returns:
+        step(x (nx,), k, c (nc,), T) -> x after substep k (nx,).
+    """
+    nx, nc = dynamics.size1_in(0), dynamics.size1_in(2)
+    x, k, c, T = ca.SX.sym("x", nx), ca.SX.sym("k"), ca.SX.sym("c", nc), ca.SX.sym("T")
+    h = T / n_steps
+    x_next = _rk4(dynamics, x, k * h, c, h)
+    return ca.Function(name, [x, k, c, T], [x_next], ["x", "k", "c", "T"], ["x_next"])
 
 
 def build_interval(name: str, dynamics: ca.Function, n_substeps: int) -> ca.Function:

@@ -9,7 +9,7 @@ after the switch (4.7), the next step ends at the desired rate:
 Algorithm 1 solves r = 0 by secant iterations from θ⁺(0) = 0, θ⁺(1) = α (the thesis' "gradient
 descent", Fig. 4-2: r is almost linear in θ⁺), stopping at |r| < ε or after N iterations. The same
 problem as an NLP over shooting nodes X_0..X_K of step k+1 (decision variables θ⁺, X_1..X_K;
-X_0 = f_sw(θ⁺); continuity X_{i+1} = Φ(X_i)) is `MultipleShooting`, solved by ipopt.
+X_0 = f_sw(θ⁺); continuity X_{i+1} = Φ(X_i)) is `MultipleShooting` (shooting.py), solved by ipopt.
 """
 
 from __future__ import annotations
@@ -18,13 +18,19 @@ import logging
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
 
-import casadi as ca
 import numpy as np
 
 from walkman_locomotion.exceptions import ConfigError, ContractError, WalkmanError
-from walkman_locomotion.planning.forward_model.base import PlanarModel, build_interval
+from walkman_locomotion.planning.forward_model.base import PlanarModel
+from walkman_locomotion.planning.forward_model.native_query import (
+    NativeQuery,
+    QuerySolution,
+    load_query,
+)
+from walkman_locomotion.planning.forward_model.shooting import (
+    MultipleShooting as MultipleShooting,  # re-exported: touchdown_correction imports it from here
+)
 
 LOGGER = logging.getLogger(__name__)
 
@@ -45,6 +51,7 @@ class SearchConfig:
     regularization: float = 1e-4  # [(rad/s)^2 / rad^2] weight on θ⁺ - guess in the NLP
     replan_angle: float = 0.1  # [rad] re-plan when |θ_sp - predicted| exceeds it (§4.3.3)
     replan_rate: float = 1.0  # [rad/s] re-plan when |θ̇_sp - predicted| exceeds it (§4.3.3)
+    native: bool = True  # secant queries in compiled C (codegen.py), the same numbers; else casadi
 
     def __post_init__(self) -> None:
         """Reject inconsistent values."""
@@ -140,101 +147,6 @@ def secant_search(
     return SecantResult(theta, r, n, evaluations, bool(abs(r) < tolerance))
 
 
-class MultipleShooting:
-    """The placement problem as an NLP over K shooting intervals of step k+1 (ipopt).
-
-        min_{θ⁺, X_1..X_K}  ½ (X_K.θ̇ − θ̇_des)² + ½ ρ (θ⁺ − θ_guess)²
-        s.t.  X_0 = f_sw(x_end, θ⁺),  X_{i+1} = Φ_i(X_i)  (i = 0..K−1),  |θ⁺| ≤ θ_max,
-
-    Φ_i being n_steps / K RK4 substeps of the model. Built once; parameters per query.
-
-    Attributes:
-        solver: the casadi nlpsol ("ipopt").
-        intervals: K.
-    """
-
-    solver: ca.Function
-    intervals: int
-    _nx: int
-    _max_angle: float
-
-    def __init__(self, model: PlanarModel, config: SearchConfig) -> None:
-        """Build the NLP of `model` once (ConfigError if K does not divide it or no ipopt)."""
-        K = config.shooting_intervals
-        if model.n_steps % K:
-            raise ConfigError(
-                f"shooting_intervals {K} must divide the model's {model.n_steps} RK4 steps"
-            )
-        if "ipopt" not in _nlp_plugins():
-            raise ConfigError("this casadi build has no ipopt: use method='secant'")
-        nx = model.nx
-        interval = build_interval("shooting", model.dynamics, model.n_steps // K)
-        # MX graph calling the SX interval Function K times: small to build, derivatives by AD of
-        # the interval; quasi-Newton Hessian (one decision variable really matters).
-        theta = ca.MX.sym("theta_plus")
-        nodes = ca.MX.sym("X", nx, K)
-        x_end, p, T, des, guess = (
-            ca.MX.sym(n, k)
-            for n, k in (("x_end", nx), ("p", 1), ("T", 1), ("des", 1), ("guess", 1))
-        )
-        x0, p_next = model.touchdown(x_end, theta, p)
-        c = model.reference(x0, p_next, T)
-        H = T / K
-        gaps, previous = [], x0
-        for i in range(K):
-            gaps.append(interval(previous, c, i * H, H) - nodes[:, i])
-            previous = nodes[:, i]
-        objective = (
-            0.5 * (nodes[nx // 2, K - 1] - des) ** 2
-            + 0.5 * config.regularization * (theta - guess) ** 2
-        )
-        nlp: dict[str, Any] = {
-            "x": ca.vertcat(theta, ca.vec(nodes)),
-            "f": objective,
-            "p": ca.vertcat(x_end, p, T, des, guess),
-            "g": ca.vertcat(*gaps),
-        }
-        options: dict[str, Any] = {
-            "print_time": False,
-            "ipopt.print_level": 0,
-            "ipopt.sb": "yes",
-            "ipopt.tol": 1e-10,
-            "ipopt.max_iter": 100,
-            "ipopt.hessian_approximation": "limited-memory",
-        }
-        self.solver = ca.nlpsol("forward_model_shooting", "ipopt", nlp, options)
-        self.intervals, self._nx, self._max_angle = K, nx, config.max_angle
-
-    def solve(
-        self,
-        model: PlanarModel,
-        x_end: np.ndarray,
-        p: float,
-        T: float,
-        rate_desired: float,
-        guess: float,
-    ) -> tuple[float, int, bool]:
-        """θ⁺ [rad], ipopt iterations and its success flag; nodes initialised by one rollout."""
-        x0, p_next = model.touchdown(x_end, guess, p)
-        X = np.array(model.rollout(x0, p_next, T))
-        step = model.n_steps // self.intervals
-        nodes0 = X[:, step::step][:, : self.intervals]
-        w0 = np.concatenate([[guess], nodes0.T.ravel()])
-        lbx = np.full(w0.size, -np.inf)
-        ubx = np.full(w0.size, np.inf)
-        lbx[0], ubx[0] = -self._max_angle, self._max_angle
-        x_end = np.asarray(x_end, dtype=float).ravel()
-        params = np.concatenate([x_end, [p, T, rate_desired, guess]])
-        sol = self.solver(x0=w0, p=params, lbx=lbx, ubx=ubx, lbg=0.0, ubg=0.0)
-        stats = self.solver.stats()
-        iterations, success = int(stats.get("iter_count", 0)), bool(stats.get("success", False))
-        return float(sol["x"][0]), iterations, success
-
-
-def _nlp_plugins() -> tuple[str, ...]:
-    return tuple(name for name in ("ipopt",) if ca.has_nlpsol(name))
-
-
 @dataclass(frozen=True)
 class PlanarPlan:
     """One plane's answer to a planning query.
@@ -287,16 +199,20 @@ class ForwardModelPlanner:
         config: search parameters.
         model: the plane's forward model (`PlanarModel`).
         shooting: the NLP when `config.method == "multiple_shooting"`, else None.
+        native: the compiled query (`codegen.py`) when `config.native` and the method is the
+            secant and it could be built, else None (casadi's virtual machine: the reference).
     """
 
     config: SearchConfig
     model: PlanarModel
     shooting: MultipleShooting | None
+    native: NativeQuery | None
 
     def __init__(self, config: SearchConfig, model: PlanarModel) -> None:
-        """Take the model; build the shooting NLP when the config asks for it."""
+        """Take the model; build the shooting NLP or the compiled query as the config asks."""
         shooting = MultipleShooting(model, config) if config.method == MULTIPLE_SHOOTING else None
-        self.config, self.model, self.shooting = config, model, shooting
+        native = load_query(model) if config.native and config.method == SECANT else None
+        self.config, self.model, self.shooting, self.native = config, model, shooting, native
 
     def plan(
         self,
@@ -326,35 +242,58 @@ class ForwardModelPlanner:
         """
         start = time.perf_counter()
         x = self._checked_state(x, t_remaining, t_next, rate_desired)
-        model, cfg = self.model, self.config
-        nq = model.nx // 2
+        cfg = self.config
+        if self.native is not None:
+            search = (cfg.max_iterations, cfg.tolerance, cfg.secant_step, cfg.max_angle)
+            sol = self.native.solve(x, p, t_remaining, t_next, rate_desired, search)
+        else:
+            sol = self._solve(x, p, t_remaining, t_next, rate_desired)
+        nq, X = self.model.nx // 2, sol.X
+        return PlanarPlan(
+            t=t,
+            t_touchdown=t + t_remaining,
+            touchdown_angle=sol.theta_plus,
+            placement=sol.placement,
+            theta_end=float(X[0, -1]),
+            rate_end=float(X[nq, -1]),
+            rate_plus=float(sol.x_plus[nq]),
+            rate_next_end=sol.residual + rate_desired,
+            rate_desired=rate_desired,
+            iterations=sol.iterations,
+            simulations=sol.evaluations + 1,
+            converged=bool(abs(sol.residual) < cfg.tolerance),
+            solve_time=time.perf_counter() - start,
+            method=cfg.method,
+            times=t + np.linspace(0.0, t_remaining, X.shape[1]),
+            theta=X[0].copy(),
+            rate=X[nq].copy(),
+        )
+
+    def _solve(
+        self, x: np.ndarray, p: float, t_remaining: float, t_next: float, rate_desired: float
+    ) -> QuerySolution:
+        """Algorithm 1 (or the NLP) in casadi's virtual machine: the reference of `NativeQuery`.
+
+        Raises:
+            WalkmanError: the forward simulation of the current step diverged.
+        """
+        model = self.model
         X = np.array(model.rollout(x, p, t_remaining))  # Algorithm 1, line 1
         x_end = X[:, -1]
         if not np.all(np.isfinite(x_end)):
             raise WalkmanError(f"forward simulation of the current step diverged from {x}")
-        theta_plus, r, iterations, simulations = self._touchdown_angle(
+        theta_plus, r, iterations, evaluations = self._touchdown_angle(
             x_end, p, t_next, rate_desired
         )
         x_plus, _ = model.touchdown(x_end, theta_plus, p)
-        times = t + np.linspace(0.0, t_remaining, X.shape[1])
-        return PlanarPlan(
-            t=t,
-            t_touchdown=t + t_remaining,
-            touchdown_angle=theta_plus,
-            placement=float(model.placement(x_end, theta_plus, p)),
-            theta_end=float(x_end[0]),
-            rate_end=float(x_end[nq]),
-            rate_plus=float(x_plus[nq]),
-            rate_next_end=r + rate_desired,
-            rate_desired=rate_desired,
+        return QuerySolution(
+            X=X,
+            theta_plus=theta_plus,
+            residual=r,
             iterations=iterations,
-            simulations=simulations + 1,
-            converged=bool(abs(r) < cfg.tolerance),
-            solve_time=time.perf_counter() - start,
-            method=cfg.method,
-            times=times,
-            theta=X[0].copy(),
-            rate=X[nq].copy(),
+            evaluations=evaluations,
+            placement=float(model.placement(x_end, theta_plus, p)),
+            x_plus=np.array(x_plus).ravel(),
         )
 
     def _checked_state(

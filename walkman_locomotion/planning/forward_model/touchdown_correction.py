@@ -3,7 +3,9 @@
 `ForwardModelReplanner.step(estimate, plan, t_plan, t)` maps the estimated state to both planar
 models about the stance foot (eq. 4.6), decides by event (§4.3.3) whether to re-plan, runs the
 two planners (Algorithm 1 or multiple shooting, `forward_model_search`) and, when the next
-touch-down must move by more than a threshold, returns the footstep plan with that step moved.
+touch-down must move by more than a threshold, returns a correction of that step (the step's
+index in the active plan and the plan's stamp, the moved touch-down in odom) for the footstep
+planner to merge into the plan it walks (/footstep_corrections).
 
 Frames: the planar models live in the stance sole's yaw frame (x forward, y left, z up, origin at
 the sole); the plan and the estimate are in `odom`. The desired end-of-next-step rates come from the
@@ -16,7 +18,7 @@ from __future__ import annotations
 
 import logging
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
@@ -46,7 +48,14 @@ from walkman_locomotion.planning.forward_model.search import (
     SecantResult,
     secant_search,
 )
-from walkman_msgs_py.records import LEFT, RIGHT, EstimatedStateRecord, FootstepPlanRecord, Pose
+from walkman_msgs_py.records import (
+    LEFT,
+    RIGHT,
+    EstimatedStateRecord,
+    FootstepCorrectionRecord,
+    FootstepPlanRecord,
+    Pose,
+)
 
 LOGGER = logging.getLogger(__name__)
 
@@ -106,7 +115,8 @@ class ForwardModelPlacement:
         p_odom_nominal: the plan's touchdown [m], (3,).
         sagittal, lateral: the planar plans (predicted end-of-step states, iterations, times).
         solve_time: both planes [s].
-        adjusted_plan: the plan to publish (steps from the moved one on); None within threshold.
+        correction: the correction to publish (the moved touch-down, no timing change); None
+            within the threshold.
     """
 
     t: float
@@ -119,7 +129,7 @@ class ForwardModelPlacement:
     sagittal: PlanarPlan
     lateral: PlanarPlan
     solve_time: float
-    adjusted_plan: FootstepPlanRecord | None
+    correction: FootstepCorrectionRecord | None
 
 
 def _rotation(quat: np.ndarray) -> np.ndarray:
@@ -157,13 +167,30 @@ def step_windows(
 def upcoming_step(
     plan: FootstepPlanRecord, t_start: float, t: float, swing_side: int, defaults: FootstepConfig
 ) -> UpcomingStep | None:
-    """The plan step of `swing_side` swinging at t (else its next one not yet touched down)."""
+    """The first plan step not yet touched down at t, when it is a step of `swing_side`.
+
+    The forward models predict the current step about the current stance foot up to the moved
+    touch-down, so only the step that ends the current stance can be planned: when the first step
+    still to touch down is of the other side (the contact estimate lags the plan's touch-down, or
+    the plan starts with the stance foot), there is none, never a later step of `swing_side`
+    (which lands after the stance foot has moved: planned about the wrong foot, over more than a
+    step).
+
+    Args:
+        plan: the active plan.
+        t_start: its start [s].
+        t: now [s].
+        swing_side: LEFT / RIGHT, the side in the air.
+        defaults: durations where the plan gives 0.
+
+    Returns:
+        The step and its windows, or None.
+    """
     windows = step_windows(plan, t_start, defaults)
-    candidates = [i for i, s in enumerate(plan.steps) if s.side == swing_side and windows[i][2] > t]
-    if not candidates:
+    pending = [i for i, w in enumerate(windows) if w[2] > t]
+    if not pending or plan.steps[pending[0]].side != swing_side:
         return None
-    inside = [i for i in candidates if windows[i][1] <= t]
-    i = inside[0] if inside else candidates[0]
+    i = pending[0]
     nxt = windows[i + 1][2] - windows[i + 1][0] if i + 1 < len(windows) else 0.0
     return UpcomingStep(i, *windows[i], nxt)
 
@@ -268,7 +295,7 @@ class ForwardModelReplanner:
             t: now [s] (default: the estimate's stamp).
 
         Returns:
-            The placement when re-planned (its `adjusted_plan` None within the threshold), else None
+            The placement when re-planned (its `correction` None within the threshold), else None
             (double support or flight, no step of the swing side left, too close to touch-down,
             no event).
         """
@@ -346,11 +373,12 @@ class ForwardModelReplanner:
         published = self._published
         key = (stance, step.index)
         reference = published[1] if published is not None and published[0] == key else p_nominal
-        adjusted = None
+        correction = None
         if np.linalg.norm(p_odom[:2] - reference[:2]) > cfg.adjust_threshold:
-            moved = replace(target, pose=Pose(p_odom, np.asarray(target.pose.quat, dtype=float)))
-            steps = (moved, *plan.steps[step.index + 1 :])
-            adjusted = FootstepPlanRecord(step.t_start, plan.frame_id, steps)
+            pose = Pose(p_odom, np.asarray(target.pose.quat, dtype=float))  # z and yaw kept
+            correction = FootstepCorrectionRecord(
+                t, plan.t, step.index, target.side, pose, 0.0, f"forward_model: {reason}"
+            )
             self._published = (key, p_odom)
         return ForwardModelPlacement(
             t=t,
@@ -363,7 +391,7 @@ class ForwardModelReplanner:
             sagittal=sag,
             lateral=lat,
             solve_time=time.perf_counter() - start,
-            adjusted_plan=adjusted,
+            correction=correction,
         )
 
 

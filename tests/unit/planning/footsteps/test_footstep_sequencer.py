@@ -316,7 +316,7 @@ def test_the_mpc_generator_walks_the_same_timeline() -> None:
 
 
 def test_decision_instants_lie_half_a_period_off_the_grid() -> None:
-    from walkman_locomotion.planning.footsteps.sequencer import decision_instant
+    from walkman_locomotion.planning.footsteps.decisions import decision_instant
 
     ticks = [round(k * 0.001, 9) for k in range(1, 301)]
     due = [

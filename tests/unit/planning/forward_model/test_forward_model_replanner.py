@@ -101,6 +101,20 @@ def test_upcoming_step_follows_timing_and_side() -> None:
     assert upcoming_step(plan, 1.0, 4.0, RIGHT, defaults) is None
 
 
+def test_upcoming_step_is_only_the_step_that_ends_the_current_stance() -> None:
+    plan, defaults = _plan(1.0), FootstepConfig()
+    # the plan starts with the right foot: the left one is not the next to land
+    assert upcoming_step(plan, 1.0, 1.6, LEFT, defaults) is None
+    # step 0 (right) should have landed at 2.0 s but the contact still says left stance: the next
+    # step of the right foot (index 2) lands about the next left foothold, not about this one
+    assert upcoming_step(plan, 1.0, 2.05, RIGHT, defaults) is None
+
+
+def test_no_plan_about_the_wrong_stance_foot(replanner: ForwardModelReplanner) -> None:
+    # contact lags the planned touch-down of step 0: nothing to plan (was: step 2, 1.5 s ahead)
+    assert replanner.step(_estimate(2.05, (0.5, 0.0)), _plan(1.0), 1.0) is None
+
+
 def test_no_replanning_in_double_support_or_near_touchdown(
     replanner: ForwardModelReplanner,
 ) -> None:
@@ -119,11 +133,13 @@ def test_first_query_plans_both_planes(replanner: ForwardModelReplanner) -> None
     np.testing.assert_allclose(result.p_odom_nominal, [0.3, -HALF, 0.0])
     # the CoM (~ the pelvis, 5 cm left of the midline) is well inside the stance foot at mid-step:
     # the model sees it falling to the right and widens the step beyond the threshold
-    assert result.adjusted_plan is not None and result.adjusted_plan.frame_id == "odom"
-    moved = result.adjusted_plan.steps[0]
-    np.testing.assert_allclose(moved.pose.position[:2], result.p_odom_next[:2])
-    assert moved.side == RIGHT and moved.swing_duration == 0.6
-    assert result.adjusted_plan.t == pytest.approx(1.0) and len(result.adjusted_plan.steps) == 3
+    fix = result.correction
+    assert fix is not None and fix.step_index == 0 and fix.side == RIGHT
+    assert fix.plan_t == pytest.approx(1.0) and fix.t == pytest.approx(1.6)  # the plan's stamp
+    np.testing.assert_allclose(fix.pose.position[:2], result.p_odom_next[:2])
+    assert fix.pose.position[2] == 0.0 and fix.duration_change == 0.0  # z kept, no timing
+    np.testing.assert_allclose(fix.pose.quat, _plan(1.0).steps[0].pose.quat)  # yaw kept
+    assert fix.reason == "forward_model: step"
 
 
 def test_events_trigger_replanning_and_a_push_moves_the_touchdown(
@@ -136,7 +152,7 @@ def test_events_trigger_replanning_and_a_push_moves_the_touchdown(
     pushed = replanner.step(_estimate(1.62, (0.5 + 1.2, 0.0)), plan, 1.0)  # Δθ̇ > 1 rad/s
     assert pushed is not None and pushed.reason == "rate"
     assert pushed.p_stance_next[0] > first.p_stance_next[0] + 0.1  # a longer step
-    assert pushed.adjusted_plan is not None
+    assert pushed.correction is not None and pushed.correction.reason == "forward_model: rate"
     assert np.linalg.norm(pushed.p_odom_next[:2] - first.p_odom_nominal[:2]) > CFG.adjust_threshold
 
 

@@ -1,0 +1,42 @@
+# The thesis' impulsive lateral push while walking, foot placement by the chapter-4 forward models
+# (thesis §4.3.3: the COMAN-like robot, stable after two steps): walk_forward's 0.3 m/s walk on
+# /cmd_vel, 3000 N x 0.01 s (30 N s) on the pelvis from the left 2 s into the walk. The lateral
+# forward model (eq. 4.3-4.5) moves the next touchdown sideways; the predefined-footstep MPC
+# (eq. 3.4) with 2 cm event-triggered re-planning plans the CoM over it. The footstep MPC weights
+# are walk_push's, for `walkman run --foot-placement mpc` (eq. 3.7-3.8). The criteria: no fall,
+# back on the 2.4 m course and stopped standing, ZMP in the support polygon, no slip.
+# NOT PASSING: WALK-MAN falls with forward_model (t = 5.16 s, 60 corrections on
+# /footstep_corrections) and with `--foot-placement mpc` (t = 5.42 s).
+name: fm_push_lateral
+description: lower body walks at 0.3 m/s, pushed 3000 N x 0.01 s on the pelvis from the side; forward-model foot placement; NOT PASSING (falls)
+robot: {variant: lower_body}
+duration: 13.0                   # [s] sim time
+mode: lockstep
+physics: {rate: 1000, control_rate: 1000, friction: 1.0}
+foot_placement: forward_model
+commands:
+  - {t: 2.0, cmd_vel: {vx: 0.3}}   # [m/s]
+  - {t: 10.0, cmd_vel: {vx: 0.0}}
+disturbances:
+  - {t: 4.0, duration: 0.01, body: base_link, force: [0.0, 3000.0, 0.0]}   # [s], [s], [N] world: 30 N s
+nodes:
+  sim_bridge: {}
+  wbc:
+    qp: {friction: 0.9}            # [-] the floor's mu is 1.0
+  footstep_planner:
+    footsteps: &footsteps {half_foot_distance: 0.14, foot_rectangle: [-0.16, 0.16, -0.07, 0.09]}  # [m]
+  mpc_planner:
+    walking:
+      footsteps: *footsteps
+      footstep_mpc: {footstep_weight: 30.0, velocity_weight: 0.4}   # δ [1/m^2], β [1/(m/s)^2]
+      replanning: {strategy: event, threshold_x: 0.02, threshold_y: 0.02}   # [m] thesis §3.3.3
+fall: {rule: pelvis_height_below, threshold: 0.5}   # [m], ground truth
+criteria:
+  - {metric: duration_reached}
+  - {metric: pelvis_displacement, axis: x, after: 2.0, min: 2.16, max: 2.64}   # [m] 2.4 m within 10 %
+  - {metric: final_position_error, x: 2.4, y: 0.0, after: 2.0, max: 0.24}     # [m] pushed, back on course
+  - {metric: final_speed, window: 0.5, max: 0.02}   # [m/s] stopped, standing
+  - {metric: zmp_support_margin, min: 0.0}          # [m] measured ZMP in the support polygon
+  - {metric: foot_slip, max: 0.01}                  # [m] no loaded foot slides
+  - {metric: foot_spin, max: 0.035}                 # [rad] nor spins (2 deg)
+  - {metric: cop_outside_sole, max: 0.001}          # [m] measured CoP of a loaded foot in its sole
