@@ -7,11 +7,10 @@
 # (from walk_forward's ground truth); the controllers feel it only through the impact. 10 kg m/s
 # each, half walk_push's 20 N s, but high on the torso. The footstep MPC weights are walk_push's,
 # for `walkman run --foot-placement mpc`. The criteria: no fall, back on the 2.4 m course and
-# stopped standing, ZMP in the support polygon, no slip. Measured: passes with forward_model
-# (21 corrections; 2.39 m walked, 16 mm from the course's end, ZMP margin 8 mm); with
-# `--foot-placement mpc` WALK-MAN falls (t = 10.18 s).
+# stopped standing, ZMP in the support polygon, no slip.
+# NOT PASSING with forward_model; what each foot placement measured: docs/forward_models.md.
 name: fm_balls
-description: lower body walks at 0.3 m/s, hit at the torso by three 1 kg balls at 10 m/s (left, front, right); forward-model foot placement
+description: lower body walks at 0.3 m/s, hit at the torso by three 1 kg balls at 10 m/s (left, front, right); forward-model foot placement; NOT PASSING
 robot: {variant: lower_body}
 duration: 13.0                   # [s] sim time
 mode: lockstep

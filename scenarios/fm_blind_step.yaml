@@ -3,11 +3,9 @@
 # planners assume flat ground), the same footstep plan on /footsteps, nodes and criteria as
 # blind_step, with the forward_model_replanner moving the touchdowns the step up and down disturb
 # and the predefined-footstep MPC (eq. 3.4) planning over them.
-# NOT PASSING with forward_model: no fall, but 18 corrections are rejected (footstep_count of
-# status rejected: 18, max 0) and cop_outside_sole is 1.02 mm (max 1 mm; blind_step's known miss).
-# With `--foot-placement mpc` WALK-MAN falls.
+# NOT PASSING with forward_model; what each foot placement measured: docs/forward_models.md.
 name: fm_blind_step
-description: lower body steps blindly up and down a 5 cm platform with forward-model foot placement; NOT PASSING (corrections rejected)
+description: lower body steps blindly up and down a 5 cm platform with forward-model foot placement; NOT PASSING
 robot: {variant: lower_body}
 duration: 14.0                   # [s] sim time
 mode: lockstep

@@ -5,10 +5,9 @@
 # (eq. 3.4) with 2 cm event-triggered re-planning plans the CoM over it. The footstep MPC weights
 # are walk_push's, for `walkman run --foot-placement mpc` (eq. 3.7-3.8). The criteria: no fall,
 # back on the 2.4 m course and stopped standing, ZMP in the support polygon, no slip.
-# NOT PASSING: WALK-MAN falls with forward_model (t = 5.16 s, 60 corrections on
-# /footstep_corrections) and with `--foot-placement mpc` (t = 5.42 s).
+# NOT PASSING with forward_model; what each foot placement measured: docs/forward_models.md.
 name: fm_push_lateral
-description: lower body walks at 0.3 m/s, pushed 3000 N x 0.01 s on the pelvis from the side; forward-model foot placement; NOT PASSING (falls)
+description: lower body walks at 0.3 m/s, pushed 3000 N x 0.01 s on the pelvis from the side; forward-model foot placement; NOT PASSING
 robot: {variant: lower_body}
 duration: 13.0                   # [s] sim time
 mode: lockstep

@@ -8,11 +8,9 @@
 # forward_model_replanner moves. The footstep MPC weights are walk_push's, used by
 # `walkman run --foot-placement mpc` (eq. 3.7-3.8). The criteria: no fall, back on the 2.4 m course
 # and stopped standing, the measured ZMP in the support polygon, no slip.
-# NOT PASSING with forward_model: survives the 10 N s push, falls after the 27.6 N s one
-# (t = 8.79 s, 36 corrections on /footstep_corrections). With `--foot-placement mpc` it passes
-# (2.25 m walked, 0.15 m from the course's end, ZMP margin 9 mm).
+# NOT PASSING with forward_model; what each foot placement measured: docs/forward_models.md.
 name: fm_push_sagittal
-description: lower body walks at 0.3 m/s, pushed from behind 100 N x 0.1 s and 276 N x 0.1 s (the planar biped's dv per kg); forward-model foot placement; NOT PASSING (falls after the second push)
+description: lower body walks at 0.3 m/s, pushed from behind 100 N x 0.1 s and 276 N x 0.1 s (the planar biped's dv per kg); forward-model foot placement; NOT PASSING
 robot: {variant: lower_body}
 duration: 13.0                   # [s] sim time
 mode: lockstep
