@@ -1,17 +1,21 @@
 """Forward-model replanner node (thesis ch. 4): a thin adapter of ForwardModelReplanner.
 
-Subscribes /estimated_state and /footstep_plan/active; at `rate` Hz of (sim) time it asks the
-sagittal and lateral forward models whether the next touchdown must move (event-triggered,
-§4.3.3) and, when it moves beyond `model.adjust_threshold`, publishes a correction of that step
-on /footstep_corrections (frame odom: its index in the active plan, the plan's stamp, the moved
-touch-down), which the footstep planner merges into the plan it walks (the velocity command or
-plan kept) and reports on /footstep_status (ADJUSTED, or REJECTED with why).
+Subscribes /estimated_state, /footstep_plan/active and /wbc/reference (the planned CoM); at
+`rate` Hz of (sim) time it asks the sagittal and lateral forward models whether the next
+touchdown must move (event-triggered, §4.3.3; with `model.differential` the plan's foothold is
+corrected by the measured-minus-nominal placement) and, when it moves beyond
+`model.adjust_threshold`, publishes a correction of that step on /footstep_corrections (frame
+odom: its index in the active plan, the plan's stamp, the moved touch-down), which the footstep
+planner merges into the plan it walks (the velocity command or plan kept) and reports on
+/footstep_status (ADJUSTED, or REJECTED with why).
 Parameters: `rate` and the fields of `ForwardModelConfig` under `model.` (`model.sagittal.dt`, ...).
 """
 
 from __future__ import annotations
 
 from typing import Any
+
+import numpy as np
 
 from walkman_locomotion.exceptions import WalkmanError
 from walkman_locomotion.nodes.parameters import ForwardModelReplannerNodeConfig
@@ -51,9 +55,11 @@ class ForwardModelReplannerNode(WalkmanNode):
         self._estimate: EstimatedStateRecord | None = None
         self._plan: FootstepPlanRecord | None = None
         self._t_plan = 0.0
+        self._reference: Any = None  # the latest /wbc/reference message, converted on tick
         self._publisher = self.publisher(topics.FOOTSTEP_CORRECTIONS)
         make_subscription(self, topics.ESTIMATED_STATE, self._on_estimate)
         make_subscription(self, topics.ACTIVE_PLAN, self._on_plan)
+        make_subscription(self, topics.REFERENCE, self._on_reference)
         self._timer = self.create_timer(1.0 / config.rate, self.tick)
 
     def _on_estimate(self, msg: object) -> None:
@@ -73,6 +79,15 @@ class ForwardModelReplannerNode(WalkmanNode):
         now = self._estimate.t if self._estimate is not None else self._now()
         self._plan, self._t_plan = plan, plan.t if plan.t > 0.0 else now
 
+    def _on_reference(self, msg: object) -> None:
+        self._reference = msg
+
+    def _com_reference(self) -> tuple[np.ndarray, np.ndarray] | None:
+        if self._reference is None:
+            return None
+        ref = cv.reference_from_ros(self._reference)
+        return (ref.p_com, ref.v_com) if np.all(np.isfinite(ref.p_com + ref.v_com)) else None
+
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
 
@@ -82,7 +97,10 @@ class ForwardModelReplannerNode(WalkmanNode):
             return
         self.tick_stats.start()
         try:
-            result = self.replanner.step(self._estimate, self._plan, self._t_plan)
+            com_reference = self._com_reference()
+            result = self.replanner.step(
+                self._estimate, self._plan, self._t_plan, com_reference=com_reference
+            )
         except WalkmanError as error:
             self.get_logger().warning(
                 f"forward-model planning failed: {error}", throttle_duration_sec=1.0

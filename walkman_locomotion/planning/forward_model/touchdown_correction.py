@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import logging
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import pinocchio as pin
@@ -62,7 +62,19 @@ LOGGER = logging.getLogger(__name__)
 
 @dataclass(frozen=True)
 class ForwardModelConfig:
-    """The two-plane replanner: models, searches, the robot's hip geometry, when to publish."""
+    """The two-plane replanner: models, searches, the robot's hip geometry, when to publish.
+
+    Attributes:
+        differential: correct the plan's own foothold by the difference between Algorithm 1 run
+            from the measured state and run from the nominal state the plan expects at the same
+            time (the measured state shifted by the planned-minus-measured CoM position and
+            velocity): p = p_plan + (p_measured - p_nominal). The planar models do not reproduce
+            the gait the MPC + WBC walk (rolled out from lift-off they end each step far from
+            the measured state), so the absolute placement asks for 0.1-0.4 m at every
+            undisturbed step; the difference keeps only the model's sensitivity to the
+            deviation from the plan (none undisturbed, a push moves the foothold). Used when a
+            planned CoM is given to `ForwardModelReplanner.step`; False: the absolute placement.
+    """
 
     sagittal: SagittalModelConfig = field(default_factory=SagittalModelConfig)
     lateral: LateralModelConfig = field(default_factory=LateralModelConfig)
@@ -72,6 +84,7 @@ class ForwardModelConfig:
     hip_half_width: float = 0.1810  # [m] base_link origin to each hip pitch joint, along y
     adjust_threshold: float = 0.03  # [m] move the next touchdown only beyond this (xy)
     min_time_to_touchdown: float = 0.05  # [s] no re-planning closer to the planned touchdown
+    differential: bool = True  # correct the plan by measured-minus-nominal placements
 
     def __post_init__(self) -> None:
         """Reject inconsistent values."""
@@ -117,6 +130,7 @@ class ForwardModelPlacement:
         solve_time: both planes [s].
         correction: the correction to publish (the moved touch-down, no timing change); None
             within the threshold.
+        nominal: the (sagittal, lateral) plans from the nominal state (differential), else None.
     """
 
     t: float
@@ -130,6 +144,7 @@ class ForwardModelPlacement:
     lateral: PlanarPlan
     solve_time: float
     correction: FootstepCorrectionRecord | None
+    nominal: tuple[PlanarPlan, PlanarPlan] | None = None
 
 
 def _rotation(quat: np.ndarray) -> np.ndarray:
@@ -195,6 +210,27 @@ def upcoming_step(
     return UpcomingStep(i, *windows[i], nxt)
 
 
+def nominal_estimate(
+    estimate: EstimatedStateRecord, com_reference: tuple[np.ndarray, np.ndarray]
+) -> EstimatedStateRecord:
+    """The state the plan expects now: the estimate shifted by planned-minus-measured CoM.
+
+    The base (so both hips) moves by c_ref - c and its velocity by ċ_ref - ċ (odom), the
+    orientation, angular velocity and soles are kept.
+
+    Args:
+        estimate: the measured state (odom).
+        com_reference: the planned CoM (position [m], velocity [m/s]), (3,) each, odom.
+
+    Returns:
+        The shifted estimate (its CoM the planned one).
+    """
+    c_ref, v_ref = (np.asarray(v, dtype=float) for v in com_reference)
+    base = Pose(estimate.base.position + (c_ref - estimate.p_com), estimate.base.quat)
+    v_base = estimate.v_base + (v_ref - estimate.v_com)
+    return replace(estimate, base=base, v_base=v_base, p_com=c_ref, v_com=v_ref)
+
+
 class ForwardModelReplanner:
     """Sagittal + lateral forward-model planners behind an event trigger, on estimates and plans.
 
@@ -237,7 +273,11 @@ class ForwardModelReplanner:
         self._last, self._swing_memory, self._published = None, None, None
 
     def model_states(
-        self, estimate: EstimatedStateRecord, stance_side: int, swing_index: int = -1
+        self,
+        estimate: EstimatedStateRecord,
+        stance_side: int,
+        swing_index: int = -1,
+        swing_rate: float | None = None,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
         """Both planar states from the estimate, eq. (4.6), in the stance sole's yaw frame.
 
@@ -245,6 +285,8 @@ class ForwardModelReplanner:
             estimate: the state in odom.
             stance_side: LEFT / RIGHT.
             swing_index: the swinging step's index (θ̇_sw by finite difference within one step).
+            swing_rate: θ̇_sw [rad/s] to use instead of the finite difference (which then is not
+                updated: a nominal state shares the measured one's).
 
         Returns:
             (x_sagittal (8,), x_lateral (2,), p_odom_sole (3,), yaw of the stance sole [rad]).
@@ -270,11 +312,12 @@ class ForwardModelReplanner:
         p_sw, _ = hip(-sign)
         d_sw = Rz.T @ (p_sw - estimate.soles[1 - stance_side].position)
         theta_sw = float(np.arctan2(d_sw[0], d_sw[2]))
-        rate_sw = 0.0
+        rate_sw = 0.0 if swing_rate is None else swing_rate
         memory = self._swing_memory
-        if memory is not None and memory[1] == swing_index and estimate.t > memory[0]:
-            rate_sw = (theta_sw - memory[2]) / (estimate.t - memory[0])
-        self._swing_memory = (estimate.t, swing_index, theta_sw)
+        if swing_rate is None:
+            if memory is not None and memory[1] == swing_index and estimate.t > memory[0]:
+                rate_sw = (theta_sw - memory[2]) / (estimate.t - memory[0])
+            self._swing_memory = (estimate.t, swing_index, theta_sw)
         x_sag = np.array([theta, length, psi, theta_sw, rate, dlength, dpsi, rate_sw])
         theta_lat, rate_lat, _ = hip_to_model(d[1], d[2], dv[1], dv[2])
         return x_sag, np.array([theta_lat, rate_lat]), np.asarray(sole.position, dtype=float), yaw
@@ -285,6 +328,7 @@ class ForwardModelReplanner:
         plan: FootstepPlanRecord,
         t_plan: float,
         t: float | None = None,
+        com_reference: tuple[np.ndarray, np.ndarray] | None = None,
     ) -> ForwardModelPlacement | None:
         """Re-plan the next touchdown if an event says so.
 
@@ -293,6 +337,9 @@ class ForwardModelReplanner:
             plan: the active footstep plan (odom).
             t_plan: the plan's start time [s] (plan.t, or its reception time when plan.t == 0).
             t: now [s] (default: the estimate's stamp).
+            com_reference: the planned CoM now (position [m], velocity [m/s]), (3,) each, odom;
+                with `config.differential`, the plan's foothold is corrected by the measured
+                minus the nominal placement, else (or when None) the absolute placement is used.
 
         Returns:
             The placement when re-planned (its `correction` None within the threshold), else None
@@ -321,20 +368,24 @@ class ForwardModelReplanner:
         )
         if not reason:
             return None
+        nominal = None
+        if self.config.differential and com_reference is not None:
+            x_nom = nominal_estimate(estimate, com_reference)
+            x_sag_nom, x_lat_nom, _, _ = self.model_states(x_nom, stance, step.index, x_sag[7])
+            nominal = (x_sag_nom, x_lat_nom)
         result = self._plan(
-            estimate, plan, step, stance, x_sag, x_lat, p_sole, yaw, reason, t, last
+            plan, step, stance, (x_sag, x_lat), nominal, p_sole, yaw, reason, t, last
         )
         self._last = result
         return result
 
     def _plan(
         self,
-        estimate: EstimatedStateRecord,
         plan: FootstepPlanRecord,
         step: UpcomingStep,
         stance: int,
-        x_sag: np.ndarray,
-        x_lat: np.ndarray,
+        measured: tuple[np.ndarray, np.ndarray],
+        nominal: tuple[np.ndarray, np.ndarray] | None,
         p_sole: np.ndarray,
         yaw: float,
         reason: str,
@@ -346,27 +397,13 @@ class ForwardModelReplanner:
         target = plan.steps[step.index]
         p_nominal = np.asarray(target.pose.position, dtype=float)
         d_nominal = Rz.T @ (p_nominal - p_sole)
-        # The step after: its offset from this touchdown (the stance foot stays if none) sets θ̇_des.
-        after = (
-            np.asarray(plan.steps[step.index + 1].pose.position, dtype=float)
-            if step.index + 1 < len(plan.steps)
-            else p_sole
-        )
-        d_after = _rot_z(_yaw(target.pose.quat)).T @ (after - p_nominal)
-        t_next = step.next_duration or cfg.sagittal.step_time
-        t_remaining = step.t_touchdown - t
-        sag_cfg, lat_cfg = cfg.sagittal, cfg.lateral
-        rate_sag = lipm_sagittal_rate(d_after[0], t_next, sag_cfg.support_length, sag_cfg.gravity)
-        rate_lat = lipm_lateral_rate(d_after[1], t_next, lat_cfg.leg_length, lat_cfg.gravity)
-        swing_target = (
-            last.sagittal.touchdown_angle
-            if last is not None
-            else -float(np.arctan2(0.5 * d_nominal[0], cfg.sagittal.support_length))
-        )
-        sigma = 1.0 if stance == RIGHT else -1.0  # the midline is towards +y of the right hip
-        sag = self.sagittal.plan(x_sag, swing_target, t, t_remaining, t_next, rate_sag)
-        lat = self.lateral.plan(x_lat, sigma, t, t_remaining, t_next, rate_lat)
+        sag, lat = self._solve(plan, step, stance, measured, p_sole, yaw, t, last)
         p_stance = np.array([sag.placement, lat.placement])
+        planes_nominal = None
+        if nominal is not None:  # p = p_plan + (p_measured - p_nominal), stance-sole frame
+            planes_nominal = self._solve(plan, step, stance, nominal, p_sole, yaw, t, last)
+            p_from_nominal = np.array([planes_nominal[0].placement, planes_nominal[1].placement])
+            p_stance = d_nominal[:2] + (p_stance - p_from_nominal)
         p_odom = p_sole + Rz @ np.array([p_stance[0], p_stance[1], 0.0])
         p_odom[2] = p_nominal[2]
         # Compare with what was last published for this step (until adopted), else with the plan.
@@ -392,7 +429,47 @@ class ForwardModelReplanner:
             lateral=lat,
             solve_time=time.perf_counter() - start,
             correction=correction,
+            nominal=planes_nominal,
         )
+
+    def _solve(
+        self,
+        plan: FootstepPlanRecord,
+        step: UpcomingStep,
+        stance: int,
+        states: tuple[np.ndarray, np.ndarray],
+        p_sole: np.ndarray,
+        yaw: float,
+        t: float,
+        last: ForwardModelPlacement | None,
+    ) -> tuple[PlanarPlan, PlanarPlan]:
+        """Algorithm 1 in both planes from (x_sagittal, x_lateral), the rates from the plan."""
+        cfg = self.config
+        target = plan.steps[step.index]
+        p_nominal = np.asarray(target.pose.position, dtype=float)
+        d_nominal = _rot_z(yaw).T @ (p_nominal - p_sole)
+        # The step after: its offset from this touchdown (the stance foot stays if none) sets θ̇_des.
+        after = (
+            np.asarray(plan.steps[step.index + 1].pose.position, dtype=float)
+            if step.index + 1 < len(plan.steps)
+            else p_sole
+        )
+        d_after = _rot_z(_yaw(target.pose.quat)).T @ (after - p_nominal)
+        t_next = step.next_duration or cfg.sagittal.step_time
+        t_remaining = step.t_touchdown - t
+        sag_cfg, lat_cfg = cfg.sagittal, cfg.lateral
+        rate_sag = lipm_sagittal_rate(d_after[0], t_next, sag_cfg.support_length, sag_cfg.gravity)
+        rate_lat = lipm_lateral_rate(d_after[1], t_next, lat_cfg.leg_length, lat_cfg.gravity)
+        swing_target = (
+            last.sagittal.touchdown_angle
+            if last is not None
+            else -float(np.arctan2(0.5 * d_nominal[0], cfg.sagittal.support_length))
+        )
+        sigma = 1.0 if stance == RIGHT else -1.0  # the midline is towards +y of the right hip
+        x_sag, x_lat = states
+        sag = self.sagittal.plan(x_sag, swing_target, t, t_remaining, t_next, rate_sag)
+        lat = self.lateral.plan(x_lat, sigma, t, t_remaining, t_next, rate_lat)
+        return sag, lat
 
 
 __all__ = [
@@ -417,6 +494,7 @@ __all__ = [
     "SecantResult",
     "UpcomingStep",
     "hip_to_model",
+    "nominal_estimate",
     "lipm_lateral_rate",
     "lipm_sagittal_rate",
     "secant_search",
