@@ -18,58 +18,32 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Iterator
+from typing import Any
 
-from mcap.reader import make_reader
-from mcap_ros2.decoder import DecoderFactory
-
-
-def payloads(path: str, topic: str) -> Iterator[bytes]:
-    """The CDR payloads of one topic, in log-time order."""
-    with open(path, "rb") as f:
-        for _schema, _channel, message in make_reader(f).iter_messages(topics=[topic]):
-            yield message.data
+from walkman_locomotion.recording import mcap_io
 
 
-def decoded(path: str, topic: str) -> Iterator[object]:
+def decoded(path: str, topic: str) -> Iterator[Any]:
     """The decoded messages of one topic, in log-time order."""
-    with open(path, "rb") as f:
-        reader = make_reader(f, decoder_factories=[DecoderFactory()])
-        for _schema, _channel, _message, msg in reader.iter_decoded_messages(topics=[topic]):
-            yield msg
-
-
-def numeric(msg: object, prefix: str = "") -> dict[str, float]:
-    """Every numeric field of a decoded message, flattened to 'a.b[i]' names."""
-    out: dict[str, float] = {}
-    if isinstance(msg, bool):
-        return out
-    if isinstance(msg, int | float):
-        return {prefix: float(msg)}
-    if isinstance(msg, list | tuple):
-        for i, item in enumerate(msg):
-            out.update(numeric(item, f"{prefix}[{i}]"))
-        return out
-    for name in getattr(msg, "__slots__", ()) or vars(msg) if hasattr(msg, "__dict__") else ():
-        out.update(numeric(getattr(msg, name), f"{prefix}.{name}" if prefix else name))
-    return out
+    for _raw, msg in mcap_io.iter_decoded(path, [topic]):
+        yield msg
 
 
 def compare(old: str, new: str, topic: str) -> bool:
     """Print one topic's verdict; True when every decoded message is identical."""
-    count_old = count_new = 0
     first: int | None = None
     worst, where = 0.0, ""
     for i, (a, b) in enumerate(zip(decoded(old, topic), decoded(new, topic), strict=False)):
-        fa, fb = numeric(a), numeric(b)
-        if fa == fb and repr(a) == repr(b):
+        fa, fb = mcap_io.numeric_fields(a), mcap_io.numeric_fields(b)
+        if fa == fb and repr(a) == repr(b):  # repr: the strings too
             continue
         first = i if first is None else first
         for key, value in fa.items():
             d = abs(value - fb.get(key, float("nan")))
             if not d <= worst:
                 worst, where = d, f"message {i}, {key}"
-    count_old = sum(1 for _ in payloads(old, topic))
-    count_new = sum(1 for _ in payloads(new, topic))
+    counts = [mcap_io.topics(path).get(topic) for path in (old, new)]
+    count_old, count_new = (c.count if c else 0 for c in counts)
     line = f"{topic}: {count_old} / {count_new} messages, "
     if first is None and count_old == count_new:
         print(line + "bit-identical")

@@ -175,7 +175,7 @@ def zmp_support_margin(
     ]
     worst = math.inf
     for t, d in _require(run, "/wbc/diagnostics")[:: max(1, stride)]:
-        key = d.header.stamp.sec * 1_000_000_000 + d.header.stamp.nanosec
+        key = stamp_to_nanoseconds(d.header.stamp)
         est = estimates.get(key)
         if t < after or est is None or d.status != 0:
             continue
@@ -217,7 +217,7 @@ def foot_spin(
     anchor: list[float | None] = [None, None]
     worst = 0.0
     for _, js in joints[:: max(1, stride)]:
-        key = js.header.stamp.sec * 1_000_000_000 + js.header.stamp.nanosec
+        key = stamp_to_nanoseconds(js.header.stamp)
         base = gt.get(key)
         if base is None:
             continue

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 import time
 
 import numpy as np
@@ -13,7 +12,6 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from walkman_locomotion.nodes.forward_model_replanner_node import ForwardModelReplannerNode
-from walkman_locomotion.orchestrator.processes import allocate_domain_id
 from walkman_msgs_py import conversions as cv
 from walkman_msgs_py import topics
 from walkman_msgs_py.qos import make_publisher, make_subscription
@@ -32,18 +30,6 @@ from walkman_msgs_py.records import (
 pytestmark = pytest.mark.integration
 
 HALF, HIP_Z = 0.181, 0.2179 + 0.866
-
-
-@pytest.fixture()
-def context(monkeypatch: pytest.MonkeyPatch):
-    domain_id, fd = allocate_domain_id()
-    monkeypatch.setenv("ROS_DOMAIN_ID", str(domain_id))
-    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx, domain_id=domain_id)
-    yield ctx
-    ctx.try_shutdown()
-    os.close(fd)
 
 
 def _plan(t0: float) -> FootstepPlanRecord:

@@ -8,9 +8,8 @@ and /footsteps, and listens to what the planners publish.
 from __future__ import annotations
 
 import math
-import os
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 
 import numpy as np
 import pytest
@@ -21,7 +20,6 @@ from rclpy.parameter import Parameter
 
 from walkman_locomotion.nodes.footstep_planner_node import FootstepPlannerNode
 from walkman_locomotion.nodes.mpc_planner_node import MpcPlannerNode
-from walkman_locomotion.orchestrator.processes import allocate_domain_id
 from walkman_locomotion.planning.footsteps.contact_schedule import FootPose
 from walkman_locomotion.planning.footsteps.sequencer import (
     FootstepSequencer,
@@ -69,18 +67,12 @@ COM_Z = 0.92
 
 
 @pytest.fixture()
-def context(monkeypatch: pytest.MonkeyPatch):
-    domain_id, fd = allocate_domain_id()
-    monkeypatch.setenv("ROS_DOMAIN_ID", str(domain_id))
-    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx, domain_id=domain_id)
-    yield ctx
+def context(context: rclpy.Context) -> Iterator[rclpy.Context]:
+    """conftest's context; the nodes `keep` made are destroyed before it shuts down."""
+    yield context
     for node in list(_NODES):  # also when the test failed: no node outlives its test
         node.destroy_node()
     _NODES.clear()
-    ctx.try_shutdown()
-    os.close(fd)
 
 
 class Driver:

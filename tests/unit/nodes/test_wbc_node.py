@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 import time
 
 import numpy as np
@@ -13,7 +12,6 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from walkman_locomotion.nodes.wbc_node import WbcNode
-from walkman_locomotion.orchestrator.processes import allocate_domain_id
 from walkman_msgs_py import conversions as cv
 from walkman_msgs_py import topics
 from walkman_msgs_py.qos import make_publisher, make_subscription
@@ -22,18 +20,6 @@ from walkman_sim_bridge.config import SimConfig
 from walkman_sim_bridge.simulator import MujocoSimulator
 
 pytestmark = pytest.mark.integration
-
-
-@pytest.fixture()
-def context(monkeypatch: pytest.MonkeyPatch):
-    domain_id, fd = allocate_domain_id()
-    monkeypatch.setenv("ROS_DOMAIN_ID", str(domain_id))
-    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx, domain_id=domain_id)
-    yield ctx
-    ctx.try_shutdown()
-    os.close(fd)
 
 
 def test_wbc_node_answers_every_state_with_its_stamp(context: rclpy.Context) -> None:
