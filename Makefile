@@ -53,32 +53,15 @@ $(STAMP): pyproject.toml $(CONSTRAINTS) $(MSG_SRCS)
 	@echo "make venv: ready: $(VENV_PY)"
 
 # The main job: WALK-MAN walks 2.4 m on /cmd_vel through the whole graph (scenarios/walk_forward.yaml),
-# then the verdict and where the run's files are. Standing alone: `walkman run scenarios/stand.yaml`.
+# then the verdict (the CLI's summary: each criterion with its measured value) and where the
+# run's files are. Standing alone: `walkman run scenarios/stand.yaml`.
 DEMO_SCENARIO ?= scenarios/walk_forward.yaml
 DEMO_OUT ?= runs/demo
-define DEMO_VERDICT_PY
-import json, sys
-s = json.load(open(sys.argv[1] + "/summary.json"))
-criteria = s.get("criteria", [])
-passed = sum(bool(c.get("passed")) for c in criteria)
-verdict = "PASSED" if s.get("passed") else "FAILED"
-fell = " (fell)" if s.get("fell", {}).get("value") else ""
-print(f"make demo: {s.get('scenario', '')} {verdict}{fell}: {passed} of {len(criteria)} criteria met"
-      f" (each with its measured value above; status {s.get('status')})")
-for c in criteria:
-    if not c.get("passed"):
-        print(f"  failed: {c['metric']} {c.get('args') or ''} = {c.get('value')} (min {c.get('min')}, max {c.get('max')})")
-endef
-export DEMO_VERDICT_PY
 
 demo: venv
 	@rm -rf "$(DEMO_OUT)"
 	@status=0; $(VENV)/bin/walkman run $(DEMO_SCENARIO) --out "$(DEMO_OUT)" --quiet || status=$$?; \
-	if [ -f "$(DEMO_OUT)/summary.json" ]; then $(VENV_PY) -c "$$DEMO_VERDICT_PY" "$(DEMO_OUT)"; fi; \
-	echo "make demo: recording $(DEMO_OUT)/run.mcap (Foxglove, ros2 bag, walkman replay)"; \
-	echo "make demo: verdict   $(DEMO_OUT)/summary.json"; \
-	echo "make demo: plots     $(DEMO_OUT)/figures/"; \
-	echo "make demo: report    $(DEMO_OUT)/report.md"; \
+	echo "make demo: the report's plots are in $(DEMO_OUT)/figures/ (the CLI named the rest)"; \
 	exit $$status
 
 test: venv
