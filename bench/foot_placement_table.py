@@ -20,8 +20,7 @@ import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from mcap.reader import make_reader
-from mcap_ros2.decoder import DecoderFactory
+from walkman_locomotion.recording import mcap_io
 
 ROOT = Path(__file__).resolve().parents[1]
 PLACEMENTS = ("forward_model", "mpc", "none")
@@ -40,11 +39,9 @@ def run(scenario: Path, placement: str, out: Path) -> Path:
 def statuses(folder: Path) -> tuple[int, int]:
     """How many corrections /footstep_status reports ADJUSTED and REJECTED-by-correction."""
     adjusted = rejected = 0
-    with (folder / "run.mcap").open("rb") as f:
-        reader = make_reader(f, decoder_factories=[DecoderFactory()])
-        for *_, msg in reader.iter_decoded_messages(topics=["/footstep_status"]):
-            adjusted += msg.status == ADJUSTED
-            rejected += msg.status == REJECTED and "correction" in msg.reason
+    for _raw, msg in mcap_io.iter_decoded(folder / "run.mcap", ["/footstep_status"]):
+        adjusted += msg.status == ADJUSTED
+        rejected += msg.status == REJECTED and "correction" in msg.reason
     return adjusted, rejected
 
 
