@@ -27,7 +27,8 @@ from walkman_locomotion.orchestrator.processes import (
     allocate_domain_id,
     node_environment,
 )
-from walkman_locomotion.recording.run_reader import RunRecording, is_complete, recover_mcap
+from walkman_locomotion.recording.mcap_io import is_complete, recover_mcap
+from walkman_locomotion.recording.run_reader import RunRecording
 from walkman_msgs_py import topics
 from walkman_msgs_py.qos import make_publisher, qos_for
 from walkman_msgs_py.topics import message_class

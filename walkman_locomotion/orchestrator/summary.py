@@ -14,8 +14,9 @@ from pathlib import Path
 from typing import Any
 
 from walkman_locomotion.recording.journal import JOURNALS_DIR
+from walkman_locomotion.recording.mcap_io import is_complete, recover_mcap
 from walkman_locomotion.recording.recorder import merge_journals
-from walkman_locomotion.recording.run_reader import RunRecording, is_complete, recover_mcap
+from walkman_locomotion.recording.run_reader import RunRecording
 from walkman_locomotion.recording.tf_writer import TfWriter, TfWriterConfig
 from walkman_locomotion.scenario import criteria
 from walkman_locomotion.scenario.loader import load_scenario

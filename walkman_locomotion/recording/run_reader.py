@@ -3,8 +3,7 @@
 Messages decode from the schemas embedded in the file (`mcap_ros2`, through `mcap_io`). A file
 whose recorder was killed has no summary section; it is read record by record up to the last
 complete chunk (`complete` is False then) and `mcap_io.recover_mcap` rewrites it into a
-finalized file (`is_complete` and `recover_mcap` are `mcap_io`'s, named here for the run
-summary).
+finalized file.
 """
 
 from __future__ import annotations
@@ -16,7 +15,6 @@ from typing import Any
 import numpy as np
 
 from walkman_locomotion.recording import mcap_io
-from walkman_locomotion.recording.mcap_io import is_complete, recover_mcap
 
 NS = 1e-9
 
@@ -38,7 +36,7 @@ class RunRecording:
         if not p.is_file():
             raise FileNotFoundError(f"no recording at {p}")
         self.path = p
-        self.complete = is_complete(p)
+        self.complete = mcap_io.is_complete(p)
         self._decoded: dict[str, list[tuple[float, Any]]] = {}
 
     def _raw(self, topics: list[str] | None = None) -> Any:
@@ -94,4 +92,4 @@ class RunRecording:
         return self._decoded[topic]
 
 
-__all__ = ["RunRecording", "is_complete", "recover_mcap"]
+__all__ = ["RunRecording"]
